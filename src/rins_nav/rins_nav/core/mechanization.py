@@ -102,8 +102,8 @@ from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
 from rins_sim.world import earth
-from rins_sim.world.earth import EarthModel
-from rins_sim.world.frames import AXIS_INDEX, axis_unit
+from rins_sim.world.earth import EarthModel, radii
+from rins_sim.world.frames import AXIS_INDEX, axis_unit, rotvec_to_dcm
 
 FloatArray = NDArray[np.float64]
 
@@ -1119,6 +1119,51 @@ class Navigator:
         """Current ``(lat_rad, lon_rad, h_m)``."""
         return (float(self._state[_S_LAT]), float(self._state[_S_LON]),
                 float(self._state[_S_H]))
+
+    def correct(self, psi_n_rad: ArrayLike, dv_n_mps: ArrayLike, dr_ned_m: ArrayLike) -> None:
+        """Remove estimated errors from the current state (closed-loop feedback of a filter).
+
+        Parameters
+        ----------
+        psi_n_rad : array_like, shape (3,)
+            Attitude error about N [rad], ``C_nb,est = exp([psi x]) C_nb,true`` (the
+            convention of :mod:`rins_nav.core.nav_errors`); the sensor attitude becomes
+            ``exp(-[psi x]) C_ns``.
+        dv_n_mps : array_like, shape (3,)
+            Velocity error ``v_est - v_true``, NED [m/s].
+        dr_ned_m : array_like, shape (3,)
+            Position error, the NED offset of the estimate from the truth [m].
+        """
+        st = self._state
+        c = st[_S_C:_S_C + 9].reshape(3, 3)
+        corr = rotvec_to_dcm(-np.asarray(psi_n_rad, dtype=float).reshape(3))
+        st[_S_C:_S_C + 9] = (corr @ c).ravel()
+        st[_S_V:_S_V + 3] -= np.asarray(dv_n_mps, dtype=float).reshape(3)
+        dn, de, dd = (float(x) for x in np.asarray(dr_ned_m, dtype=float).reshape(3))
+        lat, h = float(st[_S_LAT]), float(st[_S_H])
+        r_n, r_e = radii(lat)
+        st[_S_LAT] = lat - dn / (float(r_n) + h)
+        st[_S_LON] -= de / ((float(r_e) + h) * math.cos(lat))
+        st[_S_H] = h + dd
+
+    def set_attitude(self, C_nb: ArrayLike, v_n: ArrayLike | None = None) -> None:
+        """Replace the attitude (and optionally the velocity), e.g. after an alignment.
+
+        Parameters
+        ----------
+        C_nb : array_like, shape (3, 3)
+            Body-to-NED DCM at the current stamp (the sensor attitude follows from the
+            current encoder angles).
+        v_n : array_like, shape (3,), optional
+            Velocity, NED [m/s].
+        """
+        st = self._state
+        c_nb = np.asarray(C_nb, dtype=float).reshape(3, 3)
+        a = st[_S_ANG:_S_ANG + self.n_axes]
+        c_ns = c_nb @ c_bs_from_encoder(self.axes, a) if self.n_axes else c_nb
+        st[_S_C:_S_C + 9] = c_ns.ravel()
+        if v_n is not None:
+            st[_S_V:_S_V + 3] = np.asarray(v_n, dtype=float).reshape(3)
 
     def snapshot(self) -> tuple[FloatArray, int]:
         """Copy of the whole internal state (for :meth:`restore`)."""

@@ -41,6 +41,7 @@ from numpy.typing import NDArray
 
 import rins_nav
 from rins_nav.core import closed_forms
+from rins_nav.core.kalman import filter_columns, filter_summary, filter_table
 from rins_nav.core.nav_errors import NavErrors
 from rins_nav.core.open_loop import OpenLoop
 from rins_nav.core.stream import (
@@ -54,6 +55,7 @@ from rins_nav.core.stream import output_indices as stream_output_indices
 from rins_sim.errors import ConfigError
 from rins_sim.world import earth, frames
 from rins_sim.world.scenario import SECTIONS, Scenario
+from rins_sim.world.imu_model import draw_unit
 from rins_sim.world.simulate import EncoderStream, ImuStream, World
 
 FloatArray = NDArray[np.float64]
@@ -64,6 +66,7 @@ CSV_HEADER = ("t_s,att_err_n_rad,att_err_e_rad,att_err_d_rad,vel_err_n_mps,vel_e
 
 SUMMARY_FILE = "summary.json"
 ERRORS_FILE = "errors.csv"
+FILTER_FILE = "filter.csv"
 CHUNK = 20000
 """IMU samples per processing chunk (results do not depend on it)."""
 
@@ -118,6 +121,12 @@ class OfflineResult:
         Largest absolute error of each quantity over the output rows (summary keys).
     timing_s : dict
         Seconds spent generating, navigating, in the open loop, and in total.
+    filter_final : dict or None
+        The filter at the last sample (``nav.filter: ekf``;
+        :func:`rins_nav.core.kalman.filter_summary`).
+    filter_est, filter_cov : ndarray or None
+        The filter's sensor-error estimates, shape (m, n_states - 9), and covariance, shape
+        (m, n_states, n_states), at the output rows (SI; when the rows were kept).
     """
 
     scenario: Scenario
@@ -139,6 +148,9 @@ class OfflineResult:
     n_rows: int = 0
     max_abs: dict[str, list[float]] = field(default_factory=dict)
     timing_s: dict[str, float] = field(default_factory=dict)
+    filter_final: dict[str, Any] | None = None
+    filter_est: FloatArray | None = None
+    filter_cov: FloatArray | None = None
 
     def summary(self) -> dict[str, Any]:
         """The content of ``summary.json`` (plain JSON types)."""
@@ -178,6 +190,8 @@ class OfflineResult:
             "timing_s": {k: float(v) for k, v in self.timing_s.items()},
             "parameters": {s: sc.values(s) for s in SECTIONS},
         }
+        if self.filter_final is not None:
+            out["filter"] = self.filter_final
         if self.closed_form_final is not None:
             out["closed_form"] = {
                 "t_s": float(self.closed_form_final.t_s[-1]),
@@ -222,6 +236,12 @@ class OfflineResult:
             p_sum.write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
             if self.errors is not None:
                 p_csv.write_text("\n".join(self.csv_rows()) + "\n", encoding="utf-8")
+            if self.filter_est is not None and self.filter_cov is not None \
+                    and self.t_s is not None:
+                table = filter_table(self.t_s, self.filter_est, self.filter_cov) + 0.0
+                lines = [",".join(filter_columns(self.filter_cov.shape[-1]))]
+                lines += [",".join(map(repr, r)) for r in table.tolist()]
+                (d / FILTER_FILE).write_text("\n".join(lines) + "\n", encoding="utf-8")
         except OSError as exc:
             raise ConfigError(f"--out {d}: cannot write the results: {exc.strerror or exc}"
                               ) from None
@@ -235,13 +255,15 @@ def csv_lines(e: NavErrors) -> list[str]:
     return [",".join(map(repr, r)) for r in data.tolist()]
 
 
-class ErrorsCsv:
-    """``errors.csv`` written block by block as the rows are computed (constant memory).
+class CsvFile:
+    """A CSV file written block by block as the rows are computed (constant memory).
 
     Parameters
     ----------
     path : Path
         Created (or replaced) with its header line at once.
+    header : str
+        The header line.
 
     Raises
     ------
@@ -249,23 +271,52 @@ class ErrorsCsv:
         If the file cannot be written.
     """
 
-    def __init__(self, path: str | Path) -> None:
+    def __init__(self, path: str | Path, header: str) -> None:
         self.path = Path(path)
         try:
             self._f = self.path.open("w", encoding="utf-8")
-            self._f.write(CSV_HEADER + "\n")
+            self._f.write(header + "\n")
         except OSError as exc:
             raise ConfigError(f"--out {self.path.parent}: cannot write {self.path.name}: "
                               f"{exc.strerror or exc}") from None
 
-    def write(self, e: NavErrors) -> None:
-        """Append rows."""
-        if len(e):
-            self._f.write("\n".join(csv_lines(e)) + "\n")
+    def write_lines(self, lines: list[str]) -> None:
+        """Append lines."""
+        if lines:
+            self._f.write("\n".join(lines) + "\n")
 
     def close(self) -> None:
         """Flush and close the file."""
         self._f.close()
+
+
+class ErrorsCsv(CsvFile):
+    """``errors.csv`` written as the rows are computed (:func:`csv_lines`)."""
+
+    def __init__(self, path: str | Path) -> None:
+        super().__init__(path, CSV_HEADER)
+
+    def write(self, e: NavErrors) -> None:
+        """Append rows."""
+        self.write_lines(csv_lines(e))
+
+
+class FilterCsv(CsvFile):
+    """``filter.csv``: the filter's estimates and standard deviations at the output rows.
+
+    Columns: :func:`rins_nav.core.kalman.filter_columns` (display units: deg/h, m/s^2, ppm
+    for the sensor errors; rad, m/s, m for the navigation states' sigmas).
+    """
+
+    def __init__(self, path: str | Path, n_states: int) -> None:
+        super().__init__(path, ",".join(filter_columns(n_states)))
+
+    def write(self, rows: Rows) -> None:
+        """Append the rows' filter values (rows without a filter are skipped)."""
+        if rows.filter_est is None or rows.filter_cov is None or not len(rows):
+            return
+        data = filter_table(rows.t_s, rows.filter_est, rows.filter_cov) + 0.0
+        self.write_lines([",".join(map(repr, r)) for r in data.tolist()])
 
 
 # ---------------------------------------------------------------------------------------------
@@ -433,8 +484,9 @@ def navigate(scenario: Scenario, world: World, n: int, source: SampleSource,
              scenario_path: str | None = None, overrides: tuple[str, ...] = (),
              chunk: int = CHUNK, progress: ProgressFn | None = None,
              timing_s: dict[str, float] | None = None, open_loop: bool = True,
-             keep_rows: bool = True, on_rows: Callable[[NavErrors], None] | None = None
-             ) -> OfflineResult:
+             keep_rows: bool = True, on_rows: Callable[[NavErrors], None] | None = None,
+             on_filter: Callable[[Rows], None] | None = None,
+             sensor_truth: dict[str, Any] | None = None) -> OfflineResult:
     """Navigate ``n`` IMU samples and compare them with the truth and the paper's views.
 
     The samples and encoder readings are pushed, chunk by chunk and in order, into the
@@ -472,6 +524,12 @@ def navigate(scenario: Scenario, world: World, n: int, source: SampleSource,
     on_rows : callable, optional
         Called with the errors of each block of output rows as they are computed (e.g.
         :meth:`ErrorsCsv.write`).
+    on_filter : callable, optional
+        Called with each block of output rows (their filter estimates and covariance; e.g.
+        :meth:`FilterCsv.write`) when the navigation has a filter.
+    sensor_truth : dict, optional
+        The run's turn-on sensor errors (:func:`rins_sim.world.imu_model.draw_unit`), put
+        beside the filter's estimates in the summary.
 
     Returns
     -------
@@ -505,6 +563,8 @@ def navigate(scenario: Scenario, world: World, n: int, source: SampleSource,
         err = block.errors
         assert err is not None
         out = err.at(is_out)
+        if on_filter is not None and block.filter_est is not None and np.any(is_out):
+            on_filter(block.at(is_out))
         if len(out):
             n_rows += len(out)
             for i, (_, attr) in enumerate(_KEYS):
@@ -565,13 +625,19 @@ def navigate(scenario: Scenario, world: World, n: int, source: SampleSource,
                                                       fin_ol[:, 2])
     cf_final = None if case is None else closed_form_errors(case, world, fin_row.key * dt,
                                                             final.t_s)
-    k = t_s = errors = ol_err = cf = None
+    k = t_s = errors = ol_err = cf = f_est = f_cov = None
+    f_final = None
+    if fin_row.filter_est is not None and fin_row.filter_cov is not None:
+        f_final = filter_summary(fin_row.filter_est[0], fin_row.filter_cov[0], sensor_truth,
+                                 core.filter.summary if core.filter is not None else None)
     if keep_rows:
         every = Rows.concatenate(kept)
         err = every.errors
         assert err is not None
         is_out = np.isin(every.key, k_out)
         k, t_s, errors = every.key[is_out], every.t_s[is_out], err.at(is_out)
+        if every.filter_est is not None and every.filter_cov is not None:
+            f_est, f_cov = every.filter_est[is_out], every.filter_cov[is_out]
         if olp is not None:
             ol = np.concatenate(kept_ol)[is_out]
             ol_err = NavErrors(t_s, ol[:, 0], ol[:, 1], ol[:, 2])
@@ -589,15 +655,15 @@ def navigate(scenario: Scenario, world: World, n: int, source: SampleSource,
                    "h_m": float(fin_row.h_m[0])},
         n_rows=n_rows,
         max_abs={key: [float(x) for x in max_abs[i]] for i, (key, _) in enumerate(_KEYS)},
-        timing_s=timing,
+        timing_s=timing, filter_final=f_final, filter_est=f_est, filter_cov=f_cov,
     )
 
 
 def run_offline(scenario: Scenario, *, scenario_path: str | None = None,
                 overrides: tuple[str, ...] = (), chunk: int = CHUNK,
                 progress: ProgressFn | None = None, open_loop: bool = True,
-                keep_rows: bool = True, on_rows: Callable[[NavErrors], None] | None = None
-                ) -> OfflineResult:
+                keep_rows: bool = True, on_rows: Callable[[NavErrors], None] | None = None,
+                on_filter: Callable[[Rows], None] | None = None) -> OfflineResult:
     """Run a scenario through the core: simulate, navigate, compare (module docstring).
 
     Parameters
@@ -614,7 +680,7 @@ def run_offline(scenario: Scenario, *, scenario_path: str | None = None,
         :meth:`rins_nav.verbs.progress.Progress.update`).
     open_loop : bool
         Also compute the paper's open-loop view (see :func:`navigate`).
-    keep_rows, on_rows
+    keep_rows, on_rows, on_filter
         See :func:`navigate` (``rins sim`` writes the rows as they come, keeping none).
 
     Returns
@@ -641,4 +707,5 @@ def run_offline(scenario: Scenario, *, scenario_path: str | None = None,
     return navigate(sc, world, sc.n_imu_samples, ImuStream(sc, world), encoder, truth_at,
                     scenario_path=scenario_path, overrides=overrides, chunk=chunk,
                     progress=progress, timing_s={"generation": time.perf_counter() - t_start},
-                    open_loop=open_loop, keep_rows=keep_rows, on_rows=on_rows)
+                    open_loop=open_loop, keep_rows=keep_rows, on_rows=on_rows,
+                    on_filter=on_filter, sensor_truth=draw_unit(sc.imu))

@@ -52,6 +52,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from rins_nav.core.kalman import Aiding, ErrorStateFilter, FilterConfig
 from rins_nav.core.mechanization import Navigator, interpolate_encoder, table_axes
 from rins_nav.core.nav_errors import NavErrors, nav_errors
 from rins_sim.errors import ConfigError
@@ -81,6 +82,8 @@ TRUTH_SEEN_WINDOW = 100_000
 """Truth samples remembered for duplicate detection (grid); older ones are refused."""
 LATENCY_KEEP = 100_000
 """Most recent per-sample latencies kept for the percentiles."""
+FIXES_KEEP = 1_000
+"""Position fixes (topic) kept until their epoch."""
 
 
 # ---------------------------------------------------------------------------------------------
@@ -146,6 +149,11 @@ class StreamConfig:
     vertical : dict
         The navigator's vertical-channel arguments (``nav.vertical_channel``,
         :func:`rins_nav.core.vertical.navigator_kwargs`); empty for ``free``.
+    filter : FilterConfig or None
+        The error-state Kalman filter (``nav.filter: ekf``, :mod:`rins_nav.core.kalman`).
+    aiding : Aiding or None
+        The filter's simulated measurement sources (fixes from a topic are pushed with
+        :meth:`StreamNavigator.push_fix`).
     """
 
     mode: str
@@ -167,6 +175,8 @@ class StreamConfig:
     sensor_frame_id: str = "imu_link"
     body_frame_id: str = "base_link"
     vertical: dict[str, Any] = field(default_factory=dict)
+    filter: FilterConfig | None = None
+    aiding: Aiding | None = None
 
     @property
     def rins(self) -> bool:
@@ -220,6 +230,12 @@ class StreamConfig:
             raise ConfigError("nav.vertical_channel: 'aided' takes its height source from the "
                               "simulated world, so it needs nav.time_base 'grid'; on hardware "
                               "topics use 'fixed' or 'free'")
+        filt = aiding = None
+        if nv.filter == "ekf":
+            filt = FilterConfig.from_scenario(sc, nav_earth_model(sc).omega_ie_rps)
+            if (filt.fix_every and filt.fix_source == "sim") or filt.velocity_every:
+                world = world or World.from_scenario(sc)
+            aiding = Aiding.simulated(filt, world, sc.imu.seed)
         if nv.initial_state == "world" or nv.vertical_channel == "aided":
             world = world or World.from_scenario(sc)
         vert: dict[str, Any] = {}
@@ -252,7 +268,7 @@ class StreamConfig:
             sculling_correction=nv.sculling_correction, output_rate_hz=nv.output_rate_hz,
             max_wait_s=nv.max_wait_s, max_encoder_gap_s=nv.max_encoder_gap_s,
             sensor_frame_id=sc.world.sensor_frame_id, body_frame_id=sc.world.body_frame_id,
-            vertical=vert)
+            vertical=vert, filter=filt, aiding=aiding)
 
     def output_indices(self) -> Int64Array:
         """Grid indices of the output rows: ``round(j imu_rate / output_rate)``, j >= 0."""
@@ -332,6 +348,10 @@ class Rows:
     lat_rad, lon_rad, h_m : ndarray, shape (m,)
     errors : NavErrors or None
         Errors against the truth at these rows (all rows have it, or the block is None).
+    filter_est : ndarray, shape (m, n_states - 9), or None
+        The filter's sensor-error estimates at the rows (SI; ``nav.filter: ekf``).
+    filter_cov : ndarray, shape (m, n_states, n_states), or None
+        The filter's error-state covariance at the rows (SI).
     """
 
     key: Int64Array
@@ -344,6 +364,8 @@ class Rows:
     lon_rad: FloatArray
     h_m: FloatArray
     errors: NavErrors | None = None
+    filter_est: FloatArray | None = None
+    filter_cov: FloatArray | None = None
 
     def __len__(self) -> int:
         return int(self.key.shape[0])
@@ -353,7 +375,15 @@ class Rows:
         return Rows(self.key[index], self.stamp_ns[index], self.t_s[index],
                     self.samples[index], self.C_nb[index], self.v_n[index],
                     self.lat_rad[index], self.lon_rad[index], self.h_m[index],
-                    None if self.errors is None else self.errors.at(index))
+                    None if self.errors is None else self.errors.at(index),
+                    None if self.filter_est is None else self.filter_est[index],
+                    None if self.filter_cov is None else self.filter_cov[index])
+
+    def with_errors(self, errors: NavErrors | None) -> Rows:
+        """The same rows with their errors."""
+        return Rows(self.key, self.stamp_ns, self.t_s, self.samples, self.C_nb, self.v_n,
+                    self.lat_rad, self.lon_rad, self.h_m, errors, self.filter_est,
+                    self.filter_cov)
 
     @staticmethod
     def concatenate(parts: Sequence[Rows]) -> Rows:
@@ -366,7 +396,10 @@ class Rows:
         if all(p.errors is not None for p in parts):
             errs = NavErrors(*(np.concatenate([getattr(p.errors, f) for p in parts])
                                for f in ("t_s", "attitude_rad", "velocity_mps", "position_m")))
-        return Rows(*cat, errs)
+        extra = [np.concatenate([getattr(p, f) for p in parts])
+                 if all(getattr(p, f) is not None for p in parts) else None
+                 for f in ("filter_est", "filter_cov")]
+        return Rows(*cat, errs, *extra)
 
 
 _ROW_FIELDS = ("key", "stamp_ns", "t_s", "samples", "C_nb", "v_n", "lat_rad", "lon_rad", "h_m")
@@ -518,6 +551,8 @@ class StreamNavigator:
         self._blocked_since: int | None = None
         self._blocked_on = ""
         self.latencies_ns: deque[int] = deque(maxlen=LATENCY_KEEP)
+        self.filter: ErrorStateFilter | None = None
+        self._fixes: deque[tuple[float, float, float, float]] = deque(maxlen=FIXES_KEEP)
         if not cfg.rins and self.grid:
             self._start(np.zeros(0), None)
 
@@ -629,6 +664,35 @@ class StreamNavigator:
         self._ready_recv.append(np.zeros(k.shape[0], dtype=np.int64))
         self._next_key = int(k[-1]) + 1
         self._dirty = True
+
+    # -- input: position fixes (nav.fix_source topic) ---------------------------------------
+    def push_fix(self, stamp_ns: int, lat_rad: float, lon_rad: float, h_m: float
+                 ) -> Reject | None:
+        """Take one position fix (``sensor_msgs/NavSatFix``) for the filter.
+
+        The filter uses, at each epoch whose fixes are due, the newest fix stamped within
+        the epoch's interval ``(t_e - 1 / filter_rate_hz, t_e]``; a fix that arrives after
+        its epoch was processed is not used.
+        """
+        if not _finite((lat_rad, lon_rad, h_m)):
+            return self._reject("non_finite", f"fix stamped {stamp_ns} ns")
+        if self.grid:
+            t = (int(stamp_ns) - self.imu_grid.stamp_ns(0)) * 1e-9
+        elif self._t0_ns is not None:
+            t = (int(stamp_ns) - self._t0_ns) * 1e-9
+        else:
+            return None  # before the first IMU sample: nothing to aid yet
+        self._fixes.append((t, float(lat_rad), float(lon_rad), float(h_m)))
+        return None
+
+    def _fix_from_topic(self, e: int, t_s: float) -> tuple[float, float, float] | None:
+        period = self.cfg.filter.update_period_s if self.cfg.filter else 1.0
+        best = None
+        while self._fixes and self._fixes[0][0] <= t_s + 1e-9:
+            fx = self._fixes.popleft()
+            if fx[0] > t_s - period + 1e-9:
+                best = fx
+        return None if best is None else best[1:]
 
     # -- input: encoder --------------------------------------------------------------------
     def push_encoder(self, stamp_ns: int, angles_rad: Sequence[float],
@@ -898,11 +962,20 @@ class StreamNavigator:
             t = stamp * 1e-9
             is_row = True
             self._next_out_t = self._out_period
+        fe = fc = None
+        if self.cfg.filter is not None:
+            aiding = self.cfg.aiding or Aiding()
+            if self.cfg.filter.fix_source == "topic":
+                aiding = Aiding(fix=self._fix_from_topic, velocity=aiding.velocity)
+            self.filter = ErrorStateFilter(self.cfg.filter, aiding,
+                                           self.cfg.axis_units if self.cfg.rins
+                                           else np.zeros((0, 3)), ini.lat_rad)
+            fe, fc = self.filter.estimates()[None], self.filter.P[None].copy()
         if is_row:
             self._emit(Rows(np.array([key]), np.array([stamp]), np.array([t]),
                             np.zeros(1, dtype=np.int64), ini.C_nb[None], ini.v_n[None],
                             np.array([ini.lat_rad]), np.array([ini.lon_rad]),
-                            np.array([ini.h_m])))
+                            np.array([ini.h_m]), None, fe, fc))
 
     def _encoder_complete(self) -> bool:
         return self.grid and self._e_front == int(self.cfg.n_encoder or 0) - 1
@@ -963,11 +1036,16 @@ class StreamNavigator:
         keys, t, w, f, recv = keys[:m], t[:m], w[:m], f[:m], recv[:m]
         nav = self.navigator
         nav_t_before = nav.t_s
+        ang = rat = None
         if self.cfg.rins:
             ang, rat = self._encoder_at(t)
-            states = nav.update_rates(t, w, f, ang, rat)
             self._track.drop_before(int(np.searchsorted(self._track.t, t[-1], side="right"))
                                     - 2)
+        snap = est = cov = None
+        if self.filter is not None:
+            states, snap, est, cov = self.filter.process(nav, t, w, f, ang, rat)
+        elif self.cfg.rins:
+            states = nav.update_rates(t, w, f, ang, rat)
         else:
             states = nav.update_rates(t, w, f)
         first_count = self.counters.integrated
@@ -995,9 +1073,12 @@ class StreamNavigator:
             stamps = keys[pick]
             t_abs = stamps * 1e-9
         if pick.shape[0]:
+            fe = fc = None
+            if snap is not None and est is not None and cov is not None:
+                fe, fc = est[snap[pick]], cov[snap[pick]]
             self._emit(Rows(keys[pick], stamps, t_abs, first_count + pick + 1,
                             states.C_nb[pick], states.v_n[pick], states.lat_rad[pick],
-                            states.lon_rad[pick], states.h_m[pick]))
+                            states.lon_rad[pick], states.h_m[pick], None, fe, fc))
         if self.grid and self.done:
             self.status = "done"
         if not self.grid:  # truth of integrated samples that are not rows is not needed
@@ -1053,8 +1134,7 @@ class StreamNavigator:
         err = nav_errors(rows.t_s, C_t, v_t, lat_t, lon_t, h_t, rows.C_nb, rows.v_n,
                          rows.lat_rad, rows.lon_rad, rows.h_m)
         self.counters.error_rows += len(rows)
-        return Rows(rows.key, rows.stamp_ns, rows.t_s, rows.samples, rows.C_nb, rows.v_n,
-                    rows.lat_rad, rows.lon_rad, rows.h_m, err)
+        return rows.with_errors(err)
 
     def _hole_expired(self, now_ns: int) -> bool:
         """Grid: a hole waited for ``max_wait_s``; going on without it. True if so."""

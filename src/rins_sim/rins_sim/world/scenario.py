@@ -333,6 +333,65 @@ PARAMS: tuple[ParamSpec, ...] = (
        "aided)", "m", -1000.0, 1000.0),
     _d("nav", "height_aiding_time_constant_s", 100.0, "Time constant of the aided loop: "
        "its three poles at -1/tau (vertical_channel aided)", "s", 1.0, 1e5),
+    # nav: alignment and the error-state Kalman filter (docs/filter.md) ---------------------
+    _s("nav", "filter", "none", "Navigation filter: none = free inertial from the initial "
+       "state; ekf = error-state Kalman filter with closed-loop feedback (alignment, "
+       "zero-velocity updates, position fixes, body velocity)", ("none", "ekf")),
+    ParamSpec("nav", "filter_states", "integer", 15, "Error states of the filter: 15 = "
+              "attitude, velocity, position, gyro and accelerometer biases; 21 = also the "
+              "gyro and accelerometer scale factors", choices=(15, 21)),
+    _d("nav", "filter_rate_hz", 1.0, "Measurement-update rate of the filter (zero-velocity "
+       "updates come at this rate)", "Hz", 0.01, 100.0),
+    _d("nav", "filter_propagation_hz", 10.0, "Covariance propagation rate; an integer "
+       "multiple of filter_rate_hz", "Hz", 0.01, 1000.0),
+    _s("nav", "filter_noise", "imu", "Sensor model of the filter: imu = the imu section "
+       "(biases and spreads as initial uncertainty, noise terms as process noise); "
+       "parameters = nav.filter_* (hardware: from the datasheet)", ("imu", "parameters")),
+    _d("nav", "filter_gyro_bias_sigma_dph", 1.0, "Initial gyro bias uncertainty "
+       "(filter_noise parameters)", "deg/h", 0.0, 1e5),
+    _d("nav", "filter_accel_bias_sigma_mps2", 1e-3, "Initial accelerometer bias uncertainty "
+       "(filter_noise parameters)", "m/s^2", 0.0, 100.0),
+    _d("nav", "filter_gyro_scale_factor_sigma_ppm", 100.0, "Initial gyro scale-factor "
+       "uncertainty (filter_noise parameters; 21 states)", "ppm", 0.0, 1e6),
+    _d("nav", "filter_accel_scale_factor_sigma_ppm", 100.0, "Initial accelerometer "
+       "scale-factor uncertainty (filter_noise parameters; 21 states)", "ppm", 0.0, 1e6),
+    _d("nav", "filter_gyro_arw_dpsh", 0.01, "Gyro angle random walk (filter_noise "
+       "parameters)", "deg/sqrt(h)", 0.0, 1000.0),
+    _d("nav", "filter_accel_vrw_mpsph", 0.01, "Accelerometer velocity random walk "
+       "(filter_noise parameters)", "m/s/sqrt(h)", 0.0, 1000.0),
+    _d("nav", "filter_gyro_rrw_dphpsh", 0.0, "Gyro rate random walk (filter_noise "
+       "parameters)", "deg/h/sqrt(h)", 0.0, 1e5),
+    _d("nav", "filter_accel_rrw_mps2psh", 0.0, "Accelerometer rate random walk "
+       "(filter_noise parameters)", "m/s^2/sqrt(h)", 0.0, 100.0),
+    ParamSpec("nav", "filter_attitude_sigma_deg", "double_array", (0.1, 0.1, 0.5),
+              "Initial attitude uncertainty roll, pitch, yaw without alignment (align_s 0)",
+              "deg", 0.0, 180.0, length=3),
+    _d("nav", "filter_velocity_sigma_mps", 0.1, "Initial velocity uncertainty", "m/s",
+       0.0, 1000.0),
+    _d("nav", "filter_position_sigma_m", 1.0, "Initial position uncertainty", "m",
+       0.0, 1e6),
+    _d("nav", "align_s", 0.0, "Coarse alignment time at the start (0 = start from the "
+       "initial state): levelling and gyrocompassing on a stationary body, the table "
+       "turning", "s", 0.0, 86400.0),
+    _d("nav", "fine_align_s", 300.0, "Zero-velocity updates after the coarse alignment "
+       "(zupt align)", "s", 0.0, 86400.0),
+    _s("nav", "zupt", "none", "Zero-velocity updates: none; align = during align_s + "
+       "fine_align_s; always = the whole run (a stationary base)",
+       ("none", "align", "always")),
+    _d("nav", "zupt_sigma_mps", 0.01, "Zero-velocity measurement noise", "m/s", 1e-6, 10.0),
+    _d("nav", "fix_rate_hz", 0.0, "Position fixes (GNSS-like): rate, 0 = none; "
+       "filter_rate_hz must be an integer multiple", "Hz", 0.0, 100.0),
+    _d("nav", "fix_sigma_m", 2.0, "Position fix noise, north, east and down each", "m",
+       1e-3, 1e5),
+    _s("nav", "fix_source", "sim", "Where the fixes come from: sim = the simulated world "
+       "(truth + fix_sigma_m noise, seeded from imu.seed); topic = sensor_msgs/NavSatFix on "
+       "gnss/fix (live node on hardware)", ("sim", "topic")),
+    ParamSpec("nav", "fix_outage_s", "double_array", (0.0, 0.0), "An outage of the fixes: "
+              "start, end, time since the start (0, 0 = none)", "s", 0.0, 1e7, length=2),
+    _d("nav", "velocity_aiding_rate_hz", 0.0, "Body-frame velocity (DVL, odometer; "
+       "simulated): rate, 0 = none", "Hz", 0.0, 100.0),
+    _d("nav", "velocity_aiding_sigma_mps", 0.05, "Body-frame velocity noise, each axis",
+       "m/s", 1e-4, 100.0),
     # standard outputs (nav/odometry, nav/fix) and the health of /diagnostics
     ParamSpec("nav", "odom_frame_id", "string", "odom", "Live node: frame id of the local "
               "ENU frame fixed at the start position (nav/odometry header.frame_id, REP 105; "
@@ -490,6 +549,32 @@ class NavConfig:
     height_aiding_noise_m: float
     height_aiding_bias_m: float
     height_aiding_time_constant_s: float
+    filter: str
+    filter_states: int
+    filter_rate_hz: float
+    filter_propagation_hz: float
+    filter_noise: str
+    filter_gyro_bias_sigma_dph: float
+    filter_accel_bias_sigma_mps2: float
+    filter_gyro_scale_factor_sigma_ppm: float
+    filter_accel_scale_factor_sigma_ppm: float
+    filter_gyro_arw_dpsh: float
+    filter_accel_vrw_mpsph: float
+    filter_gyro_rrw_dphpsh: float
+    filter_accel_rrw_mps2psh: float
+    filter_attitude_sigma_deg: tuple[float, ...]
+    filter_velocity_sigma_mps: float
+    filter_position_sigma_m: float
+    align_s: float
+    fine_align_s: float
+    zupt: str
+    zupt_sigma_mps: float
+    fix_rate_hz: float
+    fix_sigma_m: float
+    fix_source: str
+    fix_outage_s: tuple[float, ...]
+    velocity_aiding_rate_hz: float
+    velocity_aiding_sigma_mps: float
     odom_frame_id: str
     fix_frame_id: str
     health_window_s: float
@@ -1017,9 +1102,74 @@ def _cross_check(s: Scenario, cite: Cite | None = None,
                           f"come at the IMU rate; rule: output_rate_hz <= imu.rate_hz")
     if knows("turntable"):
         _check_encoder(s, cite, with_nav=knows("nav"))
+    if knows("nav"):
+        _check_filter(s, cite, moving=knows("shared") and w.trajectory != "stationary",
+                      rate_hz=s.imu.rate_hz if knows("imu") and s.nav.config_source == "peers"
+                      else s.nav.imu_rate_hz)
     if s.nav.odom_frame_id in ("", w.body_frame_id, w.sensor_frame_id):
         raise ConfigError(f"{cite('nav.odom_frame_id')} must be a frame id other than "
                           f"{cite('shared.body_frame_id')} and {cite('shared.sensor_frame_id')}")
+
+
+def _multiple(a: float, b: float) -> bool:
+    """``a / b`` is a whole number >= 1 (to a part in 1e9)."""
+    r = a / b
+    return r >= 1.0 - 1e-9 and abs(r - round(r)) <= 1e-9 * r
+
+
+def _check_filter(s: Scenario, cite: Cite, moving: bool, rate_hz: float) -> None:
+    """Rules of the navigation filter (``nav.filter`` and its aiding).
+
+    * Alignment, zero-velocity updates, fixes and body velocity need ``nav.filter: ekf``
+      (refused rather than ignored).
+    * ``filter_propagation_hz`` is a whole multiple of ``filter_rate_hz``, which is a whole
+      multiple of ``fix_rate_hz`` and ``velocity_aiding_rate_hz``; the propagation is not
+      faster than the IMU.
+    * Coarse alignment and ``zupt: always`` need a stationary body (``shared.trajectory``).
+    * Simulated aiding (``fix_source: sim``, body velocity) needs ``time_base: grid``; the
+      filter does not run with ``vertical_channel: aided`` (the fixes aid the height).
+    """
+    nv = s.nav
+    used = [k for k, on in (("nav.align_s", nv.align_s > 0.0), ("nav.zupt", nv.zupt != "none"),
+                            ("nav.fix_rate_hz", nv.fix_rate_hz > 0.0),
+                            ("nav.velocity_aiding_rate_hz", nv.velocity_aiding_rate_hz > 0.0))
+            if on]
+    if nv.filter == "none":
+        if used:
+            raise ConfigError(f"{cite(used[0])} needs the navigation filter: set nav.filter "
+                              f"'ekf' ({cite('nav.filter')})")
+        return
+    if not _multiple(nv.filter_propagation_hz, nv.filter_rate_hz):
+        raise ConfigError(f"{cite('nav.filter_propagation_hz')} must be a whole multiple of "
+                          f"{cite('nav.filter_rate_hz')}")
+    if nv.filter_propagation_hz > rate_hz:
+        raise ConfigError(f"{cite('nav.filter_propagation_hz')} is faster than the IMU "
+                          f"({rate_hz:g} Hz); rule: filter_propagation_hz <= IMU rate")
+    for key, value in (("nav.fix_rate_hz", nv.fix_rate_hz),
+                       ("nav.velocity_aiding_rate_hz", nv.velocity_aiding_rate_hz)):
+        if value > 0.0 and not _multiple(nv.filter_rate_hz, value):
+            raise ConfigError(f"{cite(key)}: {cite('nav.filter_rate_hz')} must be a whole "
+                              f"multiple of it (measurements come at filter epochs)")
+    if moving:
+        for key, on in (("nav.align_s", nv.align_s > 0.0), ("nav.zupt", nv.zupt == "always")):
+            if on:
+                raise ConfigError(f"{cite(key)} needs a stationary body, not "
+                                  f"{cite('shared.trajectory')}")
+    if nv.zupt == "align" and nv.align_s == 0.0:
+        raise ConfigError(f"{cite('nav.zupt')}: 'align' applies after a coarse alignment; "
+                          f"set {cite('nav.align_s')} > 0.0 or use 'always'")
+    if nv.time_base != "grid" and (
+            (nv.fix_rate_hz > 0.0 and nv.fix_source == "sim") or nv.velocity_aiding_rate_hz > 0.0):
+        raise ConfigError(f"{cite('nav.fix_source')}: simulated aiding comes from the "
+                          f"simulated world, so it needs nav.time_base 'grid' "
+                          f"({cite('nav.time_base')}); on hardware use fix_source 'topic'")
+    if nv.vertical_channel == "aided":
+        raise ConfigError(f"{cite('nav.vertical_channel')}: 'aided' has its own height loop; "
+                          f"with nav.filter 'ekf' use 'free' (fixes aid the height) or 'fixed'")
+    o0, o1 = nv.fix_outage_s
+    if o1 < o0:
+        raise ConfigError(f"{cite('nav.fix_outage_s')}: the end ({o1!r} s) is before the "
+                          f"start ({o0!r} s)")
 
 
 def check_stamp_range(epoch_s: float, duration_s: float, cite: Cite | None = None) -> None:

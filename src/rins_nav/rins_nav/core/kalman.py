@@ -1,0 +1,726 @@
+"""Alignment and the error-state Kalman filter of the streaming navigation core.
+
+The filter runs inside :class:`rins_nav.core.stream.StreamNavigator` (``nav.filter: ekf``),
+so ``rins sim``, bag re-navigation and the live node run the same filter on the same samples.
+
+Error state (``nav.filter_states``)
+-----------------------------------
+==========  =====  ==============================================================  ===========
+block       index  meaning                                                         unit
+==========  =====  ==============================================================  ===========
+``psi``     0-2    attitude error about N: ``C_nb,est = exp([psi x]) C_nb,true``   rad
+``dv``      3-5    velocity error ``v_est - v_true``, NED                          m/s
+``dr``      6-8    position error, NED offset of the estimate from the truth       m
+``b_g``     9-11   gyro bias left in the compensated samples, sensor axes          rad/s
+``b_a``     12-14  accelerometer bias left, sensor axes                            m/s^2
+``k_g``     15-17  gyro scale-factor error left, sensor axes (21 states)           1
+``k_a``     18-20  accelerometer scale-factor error left, sensor axes (21 states)  1
+==========  =====  ==============================================================  ===========
+
+The conventions are those of :mod:`rins_nav.core.nav_errors`, so the filter's navigation
+states are directly comparable with the errors of a run. The sensor errors are in the sensor
+frame S, where they are constant: on a turntable ``C_ns`` turns, which is what makes them
+observable (self-calibration).
+
+Dynamics (``psi`` model, NED; ``omega_in = omega_ie + omega_en``)::
+
+    psi' = -omega_in x psi - d(omega_in) + C_ns (b_g + k_g * omega_is_s)
+    dv'  = -f_n x psi + C_ns (b_a + k_a * f_s) - (2 omega_ie + omega_en) x dv
+           - (2 d(omega_ie) + d(omega_en)) x v + d(g)
+    dr'  = dv
+
+with ``d(omega_ie)``, ``d(omega_en)`` the changes of the rates with the velocity and position
+errors and ``d(g)_D = 2 g / R dr_D`` (the gravity gradient: an unstable vertical channel).
+The sensor errors are random walks (rate random walk, plus ``2 sigma^2 / tau`` for a
+Gauss-Markov bias instability). The covariance is propagated at ``nav.filter_propagation_hz``
+with ``Phi = I + F dt + (F dt)^2 / 2`` from the mean of ``C_ns``, ``C_ns f_s`` and
+``C_ns omega_is_s`` over the samples of each step (the navigator's own attitudes), and the
+trapezoidal ``Q_d``. ``nav.vertical_channel: fixed`` holds the down velocity and height,
+so their error states are held at zero.
+
+Updates at ``nav.filter_rate_hz`` (Joseph form), then closed-loop feedback: the navigation
+errors are removed from the navigator (:meth:`Navigator.correct`), the sensor errors are
+added to the compensation applied to every later sample, and the state is reset to zero.
+
+* zero velocity: ``z = v_est``, ``H = [0 I 0 ...]`` (``nav.zupt``);
+* position fix: ``z = `` NED offset of the estimate from the fix, ``H = [0 0 I ...]``;
+* body velocity: ``z = C_bn,est v_est - v_b,meas``,
+  ``H = [C_bn [v x], C_bn, 0 ...]``.
+
+Alignment (``nav.align_s > 0``): over the first ``align_s`` the samples are turned into the
+body frame with the encoder (``C_bs`` at mid-interval; the table rate, from the encoder
+increments, taken out of the gyro) and averaged; the body attitude follows from the mean
+specific force and Earth rate (TRIAD: levelling from the accelerometers, heading by
+gyrocompassing). With a fixed IMU the heading error is about
+``-epsilon_E / (omega_ie cos L)``; on a turning table the sensor biases are averaged in the
+body frame (carouseling) and only their part along a rotation axis remains
+(:func:`alignment_theory`). The filter then starts (fine alignment, with zero-velocity
+updates for ``nav.fine_align_s`` when ``nav.zupt: align``).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from rins_nav.core.mechanization import Navigator, NavStates, c_bs_from_encoder
+from rins_sim.world import earth, frames
+
+FloatArray = NDArray[np.float64]
+
+DEG = math.pi / 180.0
+DPH = DEG / 3600.0  # deg/h -> rad/s
+
+STATE_NAMES: tuple[str, ...] = (
+    "psi_n", "psi_e", "psi_d", "dv_n", "dv_e", "dv_d", "dr_n", "dr_e", "dr_d",
+    "bg_x", "bg_y", "bg_z", "ba_x", "ba_y", "ba_z", "kg_x", "kg_y", "kg_z",
+    "ka_x", "ka_y", "ka_z",
+)
+"""Names of the error states (the first ``n_states`` apply)."""
+STATE_SETS = (15, 21)
+PSI, DV, DR, BG, BA, KG, KA = (slice(3 * i, 3 * i + 3) for i in range(7))
+
+
+@dataclass(frozen=True)
+class FilterConfig:
+    """Everything the filter needs, frozen (built by :meth:`from_scenario`).
+
+    Attributes
+    ----------
+    n_states : {15, 21}
+    update_period_s : float
+        Time between measurement epochs [s] (``1 / nav.filter_rate_hz``).
+    substeps : int
+        Covariance propagation steps per epoch.
+    align_s, fine_align_s : float
+        Coarse alignment time; zero-velocity window after it (``zupt: align``) [s].
+    zupt : {"none", "align", "always"}
+    zupt_sigma_mps, fix_sigma_m, velocity_sigma_mps : float
+        Measurement noise (1-sigma) [m/s, m, m/s].
+    fix_every, velocity_every : int
+        Epochs between position fixes / body-velocity measurements (0 = none).
+    fix_outage_s : tuple of float
+        ``(start, end)`` without fixes [s]; ``(0, 0)`` = none.
+    fix_source : {"sim", "topic"}
+    q_psd : ndarray, shape (7,)
+        Spectral densities per block (psi, dv, dr, b_g, b_a, k_g, k_a), SI units.
+    p0_sigma : ndarray, shape (n_states,)
+        Initial standard deviations (SI); the alignment replaces the attitude ones.
+    vertical_fixed : bool
+        The navigator holds the down velocity and the height.
+    omega_ie_rps : float
+    """
+
+    n_states: int
+    update_period_s: float
+    substeps: int
+    align_s: float
+    fine_align_s: float
+    zupt: str
+    zupt_sigma_mps: float
+    fix_every: int
+    fix_sigma_m: float
+    fix_outage_s: tuple[float, float]
+    fix_source: str
+    velocity_every: int
+    velocity_sigma_mps: float
+    q_psd: FloatArray
+    p0_sigma: FloatArray
+    vertical_fixed: bool
+    omega_ie_rps: float
+
+    @classmethod
+    def from_scenario(cls, scenario: Any, omega_ie_rps: float) -> FilterConfig:
+        """The filter of a scenario's ``nav.filter*`` parameters (see docs/filter.md).
+
+        ``nav.filter_noise: imu`` takes the sensor model from the ``imu`` section (the
+        turn-on biases and their spreads as initial uncertainty, white noise, bias
+        instability and rate random walk as process noise); ``parameters`` from
+        ``nav.filter_*`` (a node on hardware, from the IMU's datasheet).
+        """
+        nv = scenario.nav
+        n = int(nv.filter_states)
+        if nv.filter_noise == "imu":
+            im = scenario.imu
+            bg = _rss(im.gyro_bias_dph, im.gyro_bias_sigma_dph) * DPH
+            ba = _rss(im.accel_bias_mps2, im.accel_bias_sigma_mps2)
+            kg = _rss(im.gyro_scale_factor_ppm, im.gyro_scale_factor_sigma_ppm) * 1e-6
+            ka = _rss(im.accel_scale_factor_ppm, im.accel_scale_factor_sigma_ppm) * 1e-6
+            arw, vrw = im.gyro_arw_dpsh, im.accel_vrw_mpsph
+            q_bg = (im.gyro_rrw_dphpsh * DPH / 60.0) ** 2 + _gm_psd(
+                im.gyro_bias_instability_dph * DPH, im.gyro_bias_corr_time_s)
+            q_ba = (im.accel_rrw_mps2psh / 60.0) ** 2 + _gm_psd(
+                im.accel_bias_instability_mps2, im.accel_bias_corr_time_s)
+        else:
+            bg = np.full(3, nv.filter_gyro_bias_sigma_dph * DPH)
+            ba = np.full(3, nv.filter_accel_bias_sigma_mps2)
+            kg = np.full(3, nv.filter_gyro_scale_factor_sigma_ppm * 1e-6)
+            ka = np.full(3, nv.filter_accel_scale_factor_sigma_ppm * 1e-6)
+            arw, vrw = nv.filter_gyro_arw_dpsh, nv.filter_accel_vrw_mpsph
+            q_bg = (nv.filter_gyro_rrw_dphpsh * DPH / 60.0) ** 2
+            q_ba = (nv.filter_accel_rrw_mps2psh / 60.0) ** 2
+        # a floor keeps the covariance positive where a model term is zero
+        q = np.array([max((arw * DEG / 60.0) ** 2, 1e-20), max((vrw / 60.0) ** 2, 1e-16), 0.0,
+                      max(q_bg, 1e-26), max(q_ba, 1e-20), 1e-24, 1e-24])
+        att = np.array(nv.filter_attitude_sigma_deg, dtype=float) * DEG
+        p0 = np.concatenate([att, np.full(3, nv.filter_velocity_sigma_mps),
+                             np.full(3, nv.filter_position_sigma_m), np.maximum(bg, 1e-3 * DPH),
+                             np.maximum(ba, 1e-6), np.maximum(kg, 1e-6), np.maximum(ka, 1e-6)])
+        rate = nv.filter_rate_hz
+        return cls(
+            n_states=n, update_period_s=1.0 / rate,
+            substeps=int(round(nv.filter_propagation_hz / rate)), align_s=float(nv.align_s),
+            fine_align_s=float(nv.fine_align_s), zupt=nv.zupt,
+            zupt_sigma_mps=float(nv.zupt_sigma_mps),
+            fix_every=int(round(rate / nv.fix_rate_hz)) if nv.fix_rate_hz > 0.0 else 0,
+            fix_sigma_m=float(nv.fix_sigma_m),
+            fix_outage_s=(float(nv.fix_outage_s[0]), float(nv.fix_outage_s[1])),
+            fix_source=nv.fix_source,
+            velocity_every=(int(round(rate / nv.velocity_aiding_rate_hz))
+                            if nv.velocity_aiding_rate_hz > 0.0 else 0),
+            velocity_sigma_mps=float(nv.velocity_aiding_sigma_mps), q_psd=q,
+            p0_sigma=p0[:n], vertical_fixed=nv.vertical_channel == "fixed",
+            omega_ie_rps=float(omega_ie_rps))
+
+
+def _rss(value: Any, sigma: Any) -> FloatArray:
+    """Per-axis uncertainty of a value known only through its nominal and spread."""
+    return np.hypot(np.asarray(value, dtype=float), np.asarray(sigma, dtype=float))
+
+
+def _gm_psd(sigma: float, tau_s: float) -> float:
+    """Driving spectral density of a Gauss-Markov process ``2 sigma^2 / tau`` (0 if off)."""
+    return 2.0 * sigma * sigma / tau_s if sigma > 0.0 and tau_s > 0.0 else 0.0
+
+
+@dataclass(frozen=True)
+class Aiding:
+    """Where the measurements come from, per epoch (None = no measurement then).
+
+    Attributes
+    ----------
+    fix : callable or None
+        ``fix(e, t_rel_s) -> (lat_rad, lon_rad, h_m)`` or None.
+    velocity : callable or None
+        ``velocity(e, t_rel_s) -> v_b`` [m/s], shape (3,), or None.
+    """
+
+    @classmethod
+    def simulated(cls, cfg: FilterConfig, world: Any, seed: int) -> Aiding:
+        """The simulated sources of a scenario's world (:mod:`rins_sim.world.aiding`)."""
+        from rins_sim.world.aiding import FixSensor, VelocitySensor
+
+        fix = vel = None
+        if cfg.fix_every and cfg.fix_source == "sim":
+            def position_true(t_s: float) -> tuple[float, float, float]:
+                tr = world.truth(np.array([t_s]))
+                return float(tr.lat_rad[0]), float(tr.lon_rad[0]), float(tr.h_m[0])
+
+            fix = FixSensor(position_true, cfg.fix_sigma_m, seed).at
+        if cfg.velocity_every:
+            def velocity_true(t_s: float) -> FloatArray:
+                tr = world.truth(np.array([t_s]))
+                return tr.C_nb[0].T @ tr.v_n[0]
+
+            vel = VelocitySensor(velocity_true, cfg.velocity_sigma_mps, seed).at
+        return cls(fix=fix, velocity=vel)
+
+    fix: Callable[[int, float], tuple[float, float, float] | None] | None = None
+    velocity: Callable[[int, float], FloatArray | None] | None = None
+
+
+# ---------------------------------------------------------------------------------------------
+# coarse alignment
+
+
+def triad(f_b: ArrayLike, omega_b: ArrayLike, lat_rad: float, omega_ie_rps: float
+          ) -> FloatArray:
+    """Body attitude from the mean specific force and Earth rate in the body frame.
+
+    Parameters
+    ----------
+    f_b : array_like, shape (3,)
+        Mean specific force, body axes [m/s^2] (about ``C_bn [0, 0, -g]`` at rest).
+    omega_b : array_like, shape (3,)
+        Mean angular rate, body axes [rad/s] (the Earth rate at rest).
+    lat_rad : float
+        Latitude [rad].
+    omega_ie_rps : float
+        Earth rate [rad/s].
+
+    Returns
+    -------
+    ndarray, shape (3, 3)
+        ``C_nb``: levelled exactly from ``f_b``, heading from the horizontal part of
+        ``omega_b``.
+    """
+    f_b = np.asarray(f_b, dtype=float)
+    w_b = np.asarray(omega_b, dtype=float)
+    f_n = np.array([0.0, 0.0, -1.0])
+    w_n = np.array([math.cos(lat_rad), 0.0, -math.sin(lat_rad)]) * omega_ie_rps
+
+    def basis(f: FloatArray, w: FloatArray) -> FloatArray:
+        u1 = f / np.linalg.norm(f)
+        u2 = np.cross(f, w)
+        u2 /= np.linalg.norm(u2)
+        return np.stack([u1, u2, np.cross(u1, u2)], axis=1)
+
+    return basis(f_n, w_n) @ basis(f_b, w_b).T
+
+
+def alignment_theory(C_nb: ArrayLike, C_bs: ArrayLike, gyro_bias_s_rps: ArrayLike,
+                     lat_rad: float, omega_ie_rps: float) -> float:
+    """Heading error of a coarse alignment from a constant gyro bias [rad].
+
+    The bias seen in the body frame is the mean of ``C_bs b_g`` over the alignment (the
+    carouseling average: ``b_g`` itself for a fixed IMU, its part along the rotation axis for
+    whole turns about one axis); its east component ``epsilon_E`` turns the gyrocompass
+    north by ``epsilon_E / (omega_ie cos L)``.
+
+    Parameters
+    ----------
+    C_nb : array_like, shape (3, 3)
+        True body attitude.
+    C_bs : array_like, shape (n, 3, 3)
+        Sensor-to-body DCM at the alignment's samples (evenly spaced).
+    gyro_bias_s_rps : array_like, shape (3,)
+        Gyro bias, sensor axes [rad/s].
+    lat_rad, omega_ie_rps : float
+
+    Returns
+    -------
+    float
+        The heading (down) component of the attitude error ``psi`` [rad].
+    """
+    b_b = np.mean(np.asarray(C_bs, dtype=float) @ np.asarray(gyro_bias_s_rps, dtype=float),
+                  axis=0)
+    eps_n = np.asarray(C_nb, dtype=float) @ b_b
+    return float(-eps_n[1] / (omega_ie_rps * math.cos(lat_rad)))
+
+
+class _Aligner:
+    """Body-frame sums of the specific force and angular rate over the alignment."""
+
+    def __init__(self, axes: FloatArray) -> None:
+        self.axes = axes
+        self.n_axes = int(axes.shape[0])
+        self.sum_f = np.zeros(3)
+        self.sum_w = np.zeros(3)
+        self.time_s = 0.0
+        self.t_last = 0.0
+        self.ang_last: FloatArray | None = None
+
+    def add(self, t: FloatArray, w: FloatArray, f: FloatArray, ang: FloatArray | None) -> None:
+        h = np.diff(t, prepend=self.t_last)
+        self.t_last = float(t[-1])
+        if self.n_axes and ang is not None:
+            prev = np.vstack([ang[:1] if self.ang_last is None else self.ang_last[None],
+                              ang[:-1]])
+            self.ang_last = ang[-1].copy()
+            c_a = c_bs_from_encoder(self.axes, prev)
+            c_b = c_bs_from_encoder(self.axes, ang)
+            c_m = c_bs_from_encoder(self.axes, 0.5 * (prev + ang))
+            # the table's own rate in S over each interval, from the encoder increments
+            w_table = frames.dcm_to_rotvec(np.swapaxes(c_a, -1, -2) @ c_b) / h[:, None]
+            w_b = np.einsum("nij,nj->ni", c_m, w - w_table)
+            f_b = np.einsum("nij,nj->ni", c_m, f)
+        else:
+            w_b, f_b = w, f
+        self.sum_w += np.sum(w_b * h[:, None], axis=0)
+        self.sum_f += np.sum(f_b * h[:, None], axis=0)
+        self.time_s += float(np.sum(h))
+
+    def attitude(self, lat_rad: float, omega_ie_rps: float) -> FloatArray:
+        return triad(self.sum_f / self.time_s, self.sum_w / self.time_s, lat_rad, omega_ie_rps)
+
+
+# ---------------------------------------------------------------------------------------------
+# the filter
+
+
+@dataclass
+class FilterSummary:
+    """What the filter did (counted), for the summary and the diagnostics."""
+
+    epochs: int = 0
+    zupt: int = 0
+    fix: int = 0
+    velocity: int = 0
+    aligned_at_s: float | None = None
+    coarse_C_nb: FloatArray | None = None
+
+
+class ErrorStateFilter:
+    """Closed-loop error-state Kalman filter around a :class:`Navigator` (module docstring).
+
+    Parameters
+    ----------
+    cfg : FilterConfig
+    aiding : Aiding
+    axes : ndarray, shape (m, 3)
+        Table axes (empty for a CINS).
+    lat0_rad : float
+        Latitude of the alignment.
+    """
+
+    def __init__(self, cfg: FilterConfig, aiding: Aiding, axes: FloatArray,
+                 lat0_rad: float) -> None:
+        self.cfg = cfg
+        self.aiding = aiding
+        n = cfg.n_states
+        self.n = n
+        self.P = np.diag(cfg.p0_sigma ** 2)
+        self.bias = np.zeros(12)  # b_g, b_a [SI], k_g, k_a [1]: the compensation
+        self.lat0_rad = lat0_rad
+        self._aligner = _Aligner(axes) if cfg.align_s > 0.0 else None
+        self._step_s = cfg.update_period_s / cfg.substeps
+        self._sub = 0  # sub-steps closed so far
+        self._buf: list[tuple[FloatArray, FloatArray, FloatArray, FloatArray]] = []
+        self._t_step0 = 0.0  # start of the open sub-step [s]
+        self._t_closed = 0.0  # stamp of the sample that closed the last sub-step [s]
+        self.summary = FilterSummary()
+        self._fixed_idx = [5, 8] if cfg.vertical_fixed else []
+        self._zero_fixed()
+
+    @property
+    def aligning(self) -> bool:
+        """Coarse alignment still running (the filter has not started)."""
+        return self._aligner is not None
+
+    @property
+    def sigma(self) -> FloatArray:
+        """Standard deviations of the error states (SI), shape (n_states,)."""
+        return np.sqrt(np.maximum(np.diag(self.P), 0.0))
+
+    def estimates(self) -> FloatArray:
+        """The sensor-error compensation in use: b_g, b_a (and k_g, k_a), SI."""
+        return self.bias[: self.n - 9].copy()
+
+    def compensate(self, w: FloatArray, f: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """Samples with the estimated sensor errors removed (rates [rad/s], [m/s^2])."""
+        b = self.bias
+        if not np.any(b):
+            return w, f
+        return (w - b[0:3]) / (1.0 + b[6:9]), (f - b[3:6]) / (1.0 + b[9:12])
+
+    # -- the stream's entry ------------------------------------------------------------------
+    def process(self, nav: Navigator, t: FloatArray, w: FloatArray, f: FloatArray,
+                ang: FloatArray | None, rat: FloatArray | None
+                ) -> tuple[NavStates, FloatArray, FloatArray, FloatArray]:
+        """Navigate consecutive samples with the filter in the loop.
+
+        The block is cut at the filter's step boundaries, so the result does not depend on
+        how the samples were grouped into calls.
+
+        Returns
+        -------
+        states : NavStates
+            The solution at every sample (a posteriori at the update epochs).
+        snap : ndarray of int, shape (n,)
+            Index, in ``est`` and ``cov``, of the filter state in force after each sample.
+        est : ndarray, shape (s, n_states - 9)
+            Sensor-error estimates (the compensation, SI) of each filter state.
+        cov : ndarray, shape (s, n_states, n_states)
+            Covariance of the error states (SI) of each filter state.
+        """
+        n = t.shape[0]
+        snap = np.empty(n, dtype=np.int64)
+        ests = [self.estimates()]
+        covs = [self.P.copy()]
+        parts: list[NavStates] = []
+        i = 0
+        while i < n:
+            t_end = self._t_step0 + self._step_s
+            j = int(np.searchsorted(t, t_end - 1e-9 * self._step_s, side="left"))
+            closes = j < n
+            end = j + 1 if closes else n
+            sl = slice(i, end)
+            w_c, f_c = self.compensate(w[sl], f[sl])
+            a_sl = None if ang is None else ang[sl]
+            if ang is None:
+                st = nav.update_rates(t[sl], w_c, f_c)
+            else:
+                st = nav.update_rates(t[sl], w_c, f_c, a_sl, None if rat is None else rat[sl])
+            if self._aligner is not None:
+                self._aligner.add(t[sl], w[sl], f[sl], a_sl)
+            else:
+                self._buf.append((st.C_ns, w_c, f_c, t[sl]))
+            snap[i:end] = len(ests) - 1
+            if closes:
+                self._close_step(nav, st, float(t[j]))
+                ests.append(self.estimates())
+                covs.append(self.P.copy())
+                snap[j] = len(ests) - 1
+            parts.append(st)
+            i = end
+        return NavStates.concatenate(parts), snap, np.array(ests), np.array(covs)
+
+    # -- steps and epochs --------------------------------------------------------------------
+    def _close_step(self, nav: Navigator, st: NavStates, t_s: float) -> None:
+        t_before = self._t_closed
+        self._t_closed = t_s
+        self._sub += 1
+        self._t_step0 = self._sub * self._step_s
+        epoch = self._sub % self.cfg.substeps == 0
+        e = self._sub // self.cfg.substeps
+        if self._aligner is not None:
+            if epoch and t_s >= self.cfg.align_s - 1e-9:
+                self._finish_alignment(nav, st, t_s)
+            return
+        self._propagate(nav, t_s - t_before)
+        if epoch:
+            self._update(nav, st, e, t_s)
+
+    def _finish_alignment(self, nav: Navigator, st: NavStates, t_s: float) -> None:
+        assert self._aligner is not None
+        lat = nav.position[0]
+        c_nb = self._aligner.attitude(lat, self.cfg.omega_ie_rps)
+        self._aligner = None
+        nav.set_attitude(c_nb, np.zeros(3))
+        _patch_last(st, nav)
+        self.summary.aligned_at_s = t_s
+        self.summary.coarse_C_nb = c_nb
+        # initial attitude uncertainty of the coarse alignment: tilt from the accelerometer
+        # biases, heading from the east gyro bias (fixed IMU; conservative on a table)
+        g = float(earth.normal_gravity_mps2(lat, nav.position[2]))
+        sb_g = float(np.max(self.cfg.p0_sigma[BG]))
+        sb_a = float(np.max(self.cfg.p0_sigma[BA]))
+        tilt = max(sb_a / g, 1e-6)
+        yaw = min(sb_g / (self.cfg.omega_ie_rps * max(math.cos(lat), 1e-3)), 0.5)
+        p = self.P
+        p[PSI, :] = 0.0
+        p[:, PSI] = 0.0
+        p[0, 0] = p[1, 1] = tilt ** 2
+        p[2, 2] = max(yaw, 1e-6) ** 2
+        p[DV, :] = 0.0
+        p[:, DV] = 0.0
+        p[3, 3] = p[4, 4] = p[5, 5] = max(self.cfg.zupt_sigma_mps, 1e-3) ** 2
+        self._zero_fixed()
+
+    def _propagate(self, nav: Navigator, dt: float) -> None:
+        if not self._buf:
+            return
+        c_ns = np.concatenate([b[0] for b in self._buf])
+        w = np.concatenate([b[1] for b in self._buf])
+        f = np.concatenate([b[2] for b in self._buf])
+        self._buf = []
+        c_mean = np.mean(c_ns, axis=0)
+        f_n = np.mean(np.einsum("nij,nj->ni", c_ns, f), axis=0)
+        lat, _, h = nav.position
+        v = nav.v_n
+        F = self._F(c_mean, f_n, lat, h, v, c_ns, w, f)
+        Fd = F * dt
+        phi = np.eye(self.n) + Fd + 0.5 * (Fd @ Fd)
+        q = self._Q()
+        qd = 0.5 * (phi @ q @ phi.T + q) * dt
+        self.P = phi @ self.P @ phi.T + qd
+        self.P = 0.5 * (self.P + self.P.T)
+        self._zero_fixed()
+
+    def _F(self, c_ns: FloatArray, f_n: FloatArray, lat: float, h: float, v: FloatArray,
+           c_all: FloatArray, w_s: FloatArray, f_s: FloatArray) -> FloatArray:
+        n = self.n
+        om = self.cfg.omega_ie_rps
+        r_n, r_e = (float(x) for x in earth.radii(lat))
+        rm, re = r_n + h, r_e + h
+        sl, cl = math.sin(lat), math.cos(lat)
+        tl = sl / cl
+        vn, ve, vd = (float(x) for x in v)
+        w_ie = np.array([om * cl, 0.0, -om * sl])
+        w_en = np.array([ve / re, -vn / rm, -ve * tl / re])
+        w_in = w_ie + w_en
+        # derivatives of the rates with the velocity and the position errors
+        d_en_dv = np.array([[0.0, 1.0 / re, 0.0], [-1.0 / rm, 0.0, 0.0],
+                            [0.0, -tl / re, 0.0]])
+        d_ie_dr = np.zeros((3, 3))
+        d_ie_dr[:, 0] = np.array([-om * sl, 0.0, -om * cl]) / rm
+        d_en_dr = np.zeros((3, 3))
+        d_en_dr[2, 0] = -ve / (cl * cl) / re / rm
+        d_en_dr[:, 2] = -np.array([-ve / re ** 2, vn / rm ** 2, ve * tl / re ** 2])
+        sk = frames.skew
+        F = np.zeros((n, n))
+        F[PSI, PSI] = -sk(w_in)
+        F[PSI, DV] = -d_en_dv
+        F[PSI, DR] = -(d_ie_dr + d_en_dr)
+        F[PSI, BG] = c_ns
+        F[DV, PSI] = -sk(f_n)
+        F[DV, DV] = -sk(2.0 * w_ie + w_en) + sk(v) @ d_en_dv
+        F[DV, DR] = sk(v) @ (2.0 * d_ie_dr + d_en_dr)
+        g = float(earth.normal_gravity_mps2(lat, h))
+        F[5, 8] += 2.0 * g / math.sqrt(rm * re)
+        F[DV, BA] = c_ns
+        F[DR, DV] = np.eye(3)
+        if n > 15:
+            F[PSI, KG] = np.mean(c_all * w_s[:, None, :], axis=0)
+            F[DV, KA] = np.mean(c_all * f_s[:, None, :], axis=0)
+        return F
+
+    def _Q(self) -> FloatArray:
+        q = self.cfg.q_psd
+        diag = np.repeat(q, 3)[: self.n]
+        return np.diag(diag)
+
+    def _zero_fixed(self) -> None:
+        for i in self._fixed_idx:
+            self.P[i, :] = 0.0
+            self.P[:, i] = 0.0
+
+    def _update(self, nav: Navigator, st: NavStates, e: int, t_s: float) -> None:
+        cfg = self.cfg
+        s = self.summary
+        s.epochs += 1
+        rows: list[FloatArray] = []
+        zs: list[FloatArray] = []
+        rs: list[float] = []
+        v = nav.v_n
+        zupt = cfg.zupt == "always" or (
+            cfg.zupt == "align" and t_s <= cfg.align_s + cfg.fine_align_s + 1e-9)
+        if zupt:
+            h = np.zeros((3, self.n))
+            h[:, DV] = np.eye(3)
+            rows.append(h)
+            zs.append(v)
+            rs += [cfg.zupt_sigma_mps ** 2] * 3
+            s.zupt += 1
+        o0, o1 = cfg.fix_outage_s
+        if (cfg.fix_every and e % cfg.fix_every == 0 and self.aiding.fix is not None
+                and not (o0 < t_s <= o1)):
+            fix = self.aiding.fix(e, t_s)
+            if fix is not None:
+                lat, lon, hh = nav.position
+                dr = earth.ned_offset_m(fix[0], fix[1], fix[2], lat, lon, hh)
+                h = np.zeros((3, self.n))
+                h[:, DR] = np.eye(3)
+                rows.append(h)
+                zs.append(np.asarray(dr, dtype=float).reshape(3))
+                rs += [cfg.fix_sigma_m ** 2] * 3
+                s.fix += 1
+        if cfg.velocity_every and e % cfg.velocity_every == 0 and \
+                self.aiding.velocity is not None:
+            v_b = self.aiding.velocity(e, t_s)
+            if v_b is not None:
+                c_bn = st.C_nb[-1].T
+                h = np.zeros((3, self.n))
+                h[:, PSI] = c_bn @ frames.skew(v)
+                h[:, DV] = c_bn
+                rows.append(h)
+                zs.append(c_bn @ v - v_b)
+                rs += [cfg.velocity_sigma_mps ** 2] * 3
+                s.velocity += 1
+        if not rows:
+            return
+        H = np.vstack(rows)
+        z = np.concatenate(zs)
+        R = np.diag(rs)
+        P = self.P
+        S = H @ P @ H.T + R
+        K = np.linalg.solve(S, H @ P).T
+        x = K @ z
+        ikh = np.eye(self.n) - K @ H
+        self.P = ikh @ P @ ikh.T + K @ R @ K.T
+        self.P = 0.5 * (self.P + self.P.T)
+        for i in self._fixed_idx:
+            x[i] = 0.0
+        self._zero_fixed()
+        nav.correct(x[PSI], x[DV], x[DR])
+        self.bias[: self.n - 9] += x[9:]
+        _patch_last(st, nav)
+
+
+def _patch_last(st: NavStates, nav: Navigator) -> None:
+    """The last sample of a step shows the corrected state (a posteriori)."""
+    st.C_ns[-1] = nav.C_ns
+    st.C_nb[-1] = nav.C_nb
+    st.v_n[-1] = nav.v_n
+    st.lat_rad[-1], st.lon_rad[-1], st.h_m[-1] = nav.position
+
+
+def nees(err: ArrayLike, P: ArrayLike) -> FloatArray:
+    """Normalized estimation error squared ``e^T P^-1 e`` of each row.
+
+    Parameters
+    ----------
+    err : array_like, shape (m, k)
+        True errors of the estimate.
+    P : array_like, shape (m, k, k)
+        The filter's covariance of them.
+
+    Returns
+    -------
+    ndarray, shape (m,)
+    """
+    e = np.asarray(err, dtype=float)
+    p = np.asarray(P, dtype=float)
+    return np.einsum("mi,mi->m", e, np.linalg.solve(p, e[..., None])[..., 0])
+
+
+# ---------------------------------------------------------------------------------------------
+# outputs (filter.csv, the summary)
+
+_EST_UNITS = (("bg", "dph", 1.0 / DPH), ("ba", "mps2", 1.0), ("kg", "ppm", 1e6),
+              ("ka", "ppm", 1e6))
+_NAV_UNITS = (("psi", "rad"), ("dv", "mps"), ("dr", "m"))
+
+
+def _scales(n_states: int) -> FloatArray:
+    """Factors from the SI error states to the display units of :func:`filter_columns`."""
+    return np.concatenate([np.ones(9)] + [np.full(3, f) for _, _, f in _EST_UNITS])[:n_states]
+
+
+def filter_columns(n_states: int) -> list[str]:
+    """Header of ``filter.csv``: ``t_s``, the sensor-error estimates, every state's sigma."""
+    axes = ("x", "y", "z")
+    est = [f"{b}_{a}_{u}" for b, u, _ in _EST_UNITS for a in axes][: n_states - 9]
+    ned = ("n", "e", "d")
+    sig = [f"sigma_{b}_{a}_{u}" for b, u in _NAV_UNITS for a in ned]
+    sig += [f"sigma_{c}" for c in est]
+    return ["t_s", *est, *sig]
+
+
+def filter_table(t_s: FloatArray, est: FloatArray, cov: FloatArray) -> FloatArray:
+    """Rows of ``filter.csv`` (:func:`filter_columns`), shape (m, 1 + 2 n - 9)."""
+    n = cov.shape[-1]
+    k = _scales(n)
+    sig = np.sqrt(np.maximum(np.diagonal(cov, axis1=-2, axis2=-1), 0.0)) * k
+    return np.concatenate([np.asarray(t_s, dtype=float)[:, None], est * k[9:], sig], axis=1)
+
+
+def filter_summary(est: FloatArray, cov: FloatArray, truth: dict[str, Any] | None,
+                   counts: FilterSummary | None) -> dict[str, Any]:
+    """The ``filter`` entry of ``summary.json`` at the last row.
+
+    Parameters
+    ----------
+    est : ndarray, shape (n_states - 9,)
+        Sensor-error estimates (SI).
+    cov : ndarray, shape (n_states, n_states)
+    truth : dict, optional
+        The run's turn-on sensor errors in the scenario's units
+        (:func:`rins_sim.world.imu_model.draw_unit`).
+    counts : FilterSummary, optional
+    """
+    n = cov.shape[-1]
+    k = _scales(n)
+    sig = np.sqrt(np.maximum(np.diag(cov), 0.0)) * k
+    names = filter_columns(n)[1: n - 8]
+    out: dict[str, Any] = {
+        "states": int(n),
+        "estimate": {c: float(v) for c, v in zip(names, est * k[9:], strict=True)},
+        "sigma": {c.removeprefix("sigma_"): float(v)
+                  for c, v in zip(filter_columns(n)[n - 8:], sig, strict=True)},
+    }
+    if truth is not None:
+        true = np.concatenate([truth["gyro_bias_dph"], truth["accel_bias_mps2"],
+                               truth["gyro_scale_factor_ppm"],
+                               truth["accel_scale_factor_ppm"]])[: n - 9]
+        out["true_turn_on"] = {c: float(v) for c, v in zip(names, true, strict=True)}
+    if counts is not None:
+        out["updates"] = {"epochs": counts.epochs, "zupt": counts.zupt, "fix": counts.fix,
+                          "velocity": counts.velocity}
+        out["aligned_at_s"] = counts.aligned_at_s
+    return out

@@ -44,6 +44,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/EncoderReading.msg"
   "msg/NavState.msg"
   "msg/NavError.msg"
+  "msg/FilterState.msg"
   DEPENDENCIES std_msgs geometry_msgs
 )
 

@@ -28,7 +28,8 @@ if TYPE_CHECKING:
     from rosbags.typesys.store import Typestore
 
 #: The rins_msgs message names.
-RINS_MSGS: tuple[str, ...] = ("EncoderAxis", "EncoderReading", "NavError", "NavState")
+RINS_MSGS: tuple[str, ...] = ("EncoderAxis", "EncoderReading", "FilterState", "NavError",
+                              "NavState")
 
 #: Delimiter line between definitions in a ``ros2msg`` complete definition.
 DELIMITER = "=" * 80

@@ -211,9 +211,12 @@ class Aiding:
     """
 
     @classmethod
-    def simulated(cls, cfg: FilterConfig, world: Any, seed: int) -> Aiding:
-        """The simulated sources of a scenario's world (:mod:`rins_sim.world.aiding`)."""
-        from rins_sim.world.aiding import FixSensor, VelocitySensor
+    def simulated(cls, cfg: FilterConfig, world: Any, seed: int, run: int = -1) -> Aiding:
+        """The simulated sources of a scenario's world (:mod:`rins_sim.world.aiding`),
+        their noise seeded from ``imu.seed`` and ``imu.run``."""
+        from rins_sim.world.aiding import FixSensor, VelocitySensor, seed_key
+
+        key = seed_key(seed, run)
 
         fix = vel = None
         if cfg.fix_every and cfg.fix_source == "sim":
@@ -221,13 +224,13 @@ class Aiding:
                 tr = world.truth(np.array([t_s]))
                 return float(tr.lat_rad[0]), float(tr.lon_rad[0]), float(tr.h_m[0])
 
-            fix = FixSensor(position_true, cfg.fix_sigma_m, seed).at
+            fix = FixSensor(position_true, cfg.fix_sigma_m, key).at
         if cfg.velocity_every:
             def velocity_true(t_s: float) -> FloatArray:
                 tr = world.truth(np.array([t_s]))
                 return tr.C_nb[0].T @ tr.v_n[0]
 
-            vel = VelocitySensor(velocity_true, cfg.velocity_sigma_mps, seed).at
+            vel = VelocitySensor(velocity_true, cfg.velocity_sigma_mps, key).at
         return cls(fix=fix, velocity=vel)
 
     fix: Callable[[int, float], tuple[float, float, float] | None] | None = None
@@ -279,8 +282,10 @@ def alignment_theory(C_nb: ArrayLike, C_bs: ArrayLike, gyro_bias_s_rps: ArrayLik
 
     The bias seen in the body frame is the mean of ``C_bs b_g`` over the alignment (the
     carouseling average: ``b_g`` itself for a fixed IMU, its part along the rotation axis for
-    whole turns about one axis); its east component ``epsilon_E`` turns the gyrocompass
-    north by ``epsilon_E / (omega_ie cos L)``.
+    whole turns about one axis); the gyrocompass takes north from the horizontal rate
+    ``(omega_ie cos L + epsilon_N, epsilon_E)``, so the heading error is
+    ``-atan2(epsilon_E, omega_ie cos L + epsilon_N)``, about ``-epsilon_E / (omega_ie cos L)``
+    for a small bias.
 
     Parameters
     ----------
@@ -300,7 +305,7 @@ def alignment_theory(C_nb: ArrayLike, C_bs: ArrayLike, gyro_bias_s_rps: ArrayLik
     b_b = np.mean(np.asarray(C_bs, dtype=float) @ np.asarray(gyro_bias_s_rps, dtype=float),
                   axis=0)
     eps_n = np.asarray(C_nb, dtype=float) @ b_b
-    return float(-eps_n[1] / (omega_ie_rps * math.cos(lat_rad)))
+    return float(-math.atan2(eps_n[1], omega_ie_rps * math.cos(lat_rad) + eps_n[0]))
 
 
 class _Aligner:
@@ -313,15 +318,14 @@ class _Aligner:
         self.sum_w = np.zeros(3)
         self.time_s = 0.0
         self.t_last = 0.0
-        self.ang_last: FloatArray | None = None
 
-    def add(self, t: FloatArray, w: FloatArray, f: FloatArray, ang: FloatArray | None) -> None:
+    def add(self, t: FloatArray, w: FloatArray, f: FloatArray, ang: FloatArray | None,
+            ang_before: FloatArray) -> None:
+        """Add samples (rates, sensor axes) with the encoder angles at them and before them."""
         h = np.diff(t, prepend=self.t_last)
         self.t_last = float(t[-1])
         if self.n_axes and ang is not None:
-            prev = np.vstack([ang[:1] if self.ang_last is None else self.ang_last[None],
-                              ang[:-1]])
-            self.ang_last = ang[-1].copy()
+            prev = np.vstack([ang_before[None], ang[:-1]])
             c_a = c_bs_from_encoder(self.axes, prev)
             c_b = c_bs_from_encoder(self.axes, ang)
             c_m = c_bs_from_encoder(self.axes, 0.5 * (prev + ang))
@@ -442,12 +446,13 @@ class ErrorStateFilter:
             sl = slice(i, end)
             w_c, f_c = self.compensate(w[sl], f[sl])
             a_sl = None if ang is None else ang[sl]
+            a_before = nav.angles_rad
             if ang is None:
                 st = nav.update_rates(t[sl], w_c, f_c)
             else:
                 st = nav.update_rates(t[sl], w_c, f_c, a_sl, None if rat is None else rat[sl])
             if self._aligner is not None:
-                self._aligner.add(t[sl], w[sl], f[sl], a_sl)
+                self._aligner.add(t[sl], w[sl], f[sl], a_sl, a_before)
             else:
                 self._buf.append((st.C_ns, w_c, f_c, t[sl]))
             snap[i:end] = len(ests) - 1

@@ -1110,6 +1110,11 @@ class Navigator:
         return self.C_ns @ c_bs_from_encoder(self.axes, a).T if self.n_axes else self.C_ns
 
     @property
+    def angles_rad(self) -> FloatArray:
+        """Encoder angles of the current state [rad], shape (m,)."""
+        return self._state[_S_ANG:_S_ANG + self.n_axes].copy()
+
+    @property
     def v_n(self) -> FloatArray:
         """Current velocity, NED [m/s]."""
         return self._state[_S_V:_S_V + 3].copy()

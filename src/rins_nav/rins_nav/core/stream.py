@@ -235,7 +235,7 @@ class StreamConfig:
             filt = FilterConfig.from_scenario(sc, nav_earth_model(sc).omega_ie_rps)
             if (filt.fix_every and filt.fix_source == "sim") or filt.velocity_every:
                 world = world or World.from_scenario(sc)
-            aiding = Aiding.simulated(filt, world, sc.imu.seed)
+            aiding = Aiding.simulated(filt, world, sc.imu.seed, sc.imu.run)
         if nv.initial_state == "world" or nv.vertical_channel == "aided":
             world = world or World.from_scenario(sc)
         vert: dict[str, Any] = {}

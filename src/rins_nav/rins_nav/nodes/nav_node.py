@@ -32,16 +32,20 @@ from typing import Any
 
 import numpy as np
 from rclpy.node import Node
-from sensor_msgs.msg import Imu
+from sensor_msgs.msg import Imu, NavSatFix, NavSatStatus
 
-from rins_msgs.msg import EncoderReading, NavError, NavState
+from rins_msgs.msg import EncoderReading, FilterState, NavError, NavState
 from rins_nav.core.mechanization import Navigator
 from rins_nav.core.stream import REJECT_KINDS, Rows, StreamConfig, StreamNavigator
 from rins_nav.nodes.std_outputs import StdMessages, StdOutputs
+
+FIX_INPUT_TOPIC = "gnss/fix"
+"""Position fixes for the filter (``sensor_msgs/NavSatFix``; ``nav.fix_source: topic``)."""
 from rins_sim.errors import ConfigError
 from rins_sim.ros import convert as rc
 from rins_sim.ros import node as ros_node
 from rins_sim.ros import params as ros_params
+from rins_sim.ros import std_convert
 from rins_sim.ros.health import DropoutWatch, InputHealth
 from rins_sim.world import frames
 from rins_sim.world.imu_model import NoiseModel
@@ -122,6 +126,11 @@ class NavNode(Node):
             self.create_subscription(EncoderReading, "encoder", self._on_encoder, qos,
                                      raw=True)
         self.create_subscription(NavState, "truth", self._on_truth, qos, raw=True)
+        if cfg.filter is not None:
+            self.pub_filter = self.create_publisher(FilterState, "nav/filter",
+                                                    ros_node.output_qos())
+            if cfg.filter.fix_every and cfg.filter.fix_source == "topic":
+                self.create_subscription(NavSatFix, FIX_INPUT_TOPIC, self._on_fix, qos)
         expected = {"imu/data": cfg.imu_rate_hz}
         if cfg.rins:
             expected["encoder"] = cfg.encoder_rate_hz
@@ -241,6 +250,15 @@ class NavNode(Node):
             self.get_logger().warning(note)
         self._publish()
 
+    def _on_fix(self, msg: NavSatFix) -> None:
+        """A position fix for the filter (``nav.fix_source: topic``); no-fix status skipped."""
+        if msg.status.status < NavSatStatus.STATUS_FIX:
+            return
+        stamp, lat, lon, h = std_convert.navsatfix_values(msg)
+        rej = self.core.push_fix(stamp, lat, lon, h)
+        if rej is not None:
+            self.rejects.reject(*rej)
+
     def _samples(self, rows: Rows) -> list[int]:
         return (rows.key if self.core.grid else rows.samples).tolist()
 
@@ -250,10 +268,15 @@ class NavNode(Node):
                                               rows.v_n, rows.lat_rad, rows.lon_rad, rows.h_m,
                                               self._samples(rows)):
                 self.pub_state.publish(self.state_codec.encode(values))
+            cov = rows.filter_cov
             for i, stamp in enumerate(rows.stamp_ns.tolist()):
                 self.std_outputs.publish(stamp, rows.C_nb[i], rows.v_n[i],
                                          float(rows.lat_rad[i]), float(rows.lon_rad[i]),
-                                         float(rows.h_m[i]))
+                                         float(rows.h_m[i]),
+                                         None if cov is None else cov[i, :9, :9])
+                if cov is not None and rows.filter_est is not None:
+                    self.pub_filter.publish(rc.filter_state_msg(
+                        stamp, self.mode_id, rows.filter_est[i], cov[i]))
             self.published["state"] += len(rows)
         for rows in self.core.take_errors():
             e = rows.errors

@@ -66,7 +66,8 @@ class StdMessages:
                    nav.odom_frame_id, w.body_frame_id, nav.fix_frame_id)
 
     def messages(self, stamp_ns: int, C_nb: ArrayLike, v_n: ArrayLike, lat_rad: float,
-                 lon_rad: float, h_m: float) -> tuple[Odometry, NavSatFix]:
+                 lon_rad: float, h_m: float, P_nav: ArrayLike | None = None
+                 ) -> tuple[Odometry, NavSatFix]:
         """The two messages of one navigation state (updates the angular-rate memory).
 
         Parameters
@@ -79,6 +80,9 @@ class StdMessages:
             Velocity, NED [m/s].
         lat_rad, lon_rad, h_m : float
             Position, WGS-84.
+        P_nav : array_like, shape (9, 9), optional
+            The filter's covariance of the attitude, velocity and position errors: the
+            messages' covariance fields (:func:`rins_sim.world.enu.std_covariances`).
         """
         C = np.asarray(C_nb, dtype=float)
         p_l, C_lf = self.local.odometry_pose(C, lat_rad, lon_rad, h_m)
@@ -88,9 +92,13 @@ class StdMessages:
             omega_f = enu.angular_rate_flu(self._prev[1], C_lf,
                                            (stamp_ns - self._prev[0]) / NS_PER_S)
         self._prev = (int(stamp_ns), C_lf)
+        pose_cov = twist_cov = fix_cov = None
+        if P_nav is not None:
+            pose_cov, twist_cov, fix_cov = enu.std_covariances(P_nav, C)
         odom = std_convert.odometry_msg(stamp_ns, self.odom_frame_id, self.body_frame_id, p_l,
-                                        C_lf, v_f, omega_f)
-        fix = std_convert.navsatfix_msg(stamp_ns, self.fix_frame_id, lat_rad, lon_rad, h_m)
+                                        C_lf, v_f, omega_f, pose_cov, twist_cov)
+        fix = std_convert.navsatfix_msg(stamp_ns, self.fix_frame_id, lat_rad, lon_rad, h_m,
+                                        fix_cov)
         return odom, fix
 
 
@@ -118,9 +126,9 @@ class StdOutputs:
         return cls(node, StdMessages.from_scenario(scenario))
 
     def publish(self, stamp_ns: int, C_nb: ArrayLike, v_n: ArrayLike, lat_rad: float,
-                lon_rad: float, h_m: float) -> None:
+                lon_rad: float, h_m: float, P_nav: ArrayLike | None = None) -> None:
         """Publish ``nav/odometry`` and ``nav/fix`` of one state (:meth:`StdMessages.messages`)."""
-        odom, fix = self.std.messages(stamp_ns, C_nb, v_n, lat_rad, lon_rad, h_m)
+        odom, fix = self.std.messages(stamp_ns, C_nb, v_n, lat_rad, lon_rad, h_m, P_nav)
         self.pub_odometry.publish(odom)
         self.pub_fix.publish(fix)
         self.published += 1

@@ -14,7 +14,14 @@ import argparse
 
 import numpy as np
 
-from rins_nav.core.offline import ERRORS_FILE, ErrorsCsv, check_offline, run_offline
+from rins_nav.core.offline import (
+    ERRORS_FILE,
+    FILTER_FILE,
+    ErrorsCsv,
+    FilterCsv,
+    check_offline,
+    run_offline,
+)
 from rins_nav.verbs import paths, scenario_args
 from rins_nav.verbs.progress import Progress
 from rins_sim.world.scenario import load_scenario
@@ -50,19 +57,27 @@ def run(args: argparse.Namespace) -> int:
     scenario_args.warn(scenario, "rins sim")
     # rows go to errors.csv as they are computed: memory does not grow with the duration
     csv = ErrorsCsv(out / ERRORS_FILE)
+    fcsv = (FilterCsv(out / FILTER_FILE, scenario.nav.filter_states)
+            if scenario.nav.filter != "none" else None)
     bar = Progress("rins sim", enabled=not args.no_progress)
     try:
         result = run_offline(scenario, scenario_path=str(args.params),
                              overrides=tuple(overrides), progress=bar.update,
-                             keep_rows=False, on_rows=csv.write)
+                             keep_rows=False, on_rows=csv.write,
+                             on_filter=None if fcsv is None else fcsv.write)
     finally:
         bar.close()
         csv.close()
+        if fcsv is not None:
+            fcsv.close()
     p_sum, p_csv = result.write(out)
     fe = result.final
     print(f"rins sim: {result.mode}, {result.n_imu} IMU samples, "
           f"{result.scenario.world.duration_s:g} s; final attitude error "
           f"{np.linalg.norm(fe.attitude_rad[-1]):.3e} rad, position error "
           f"{np.linalg.norm(fe.position_m[-1]):.3e} m")
-    print(f"wrote {p_sum} and {p_csv}")
+    if fcsv is not None:
+        print(f"wrote {p_sum}, {p_csv} and {fcsv.path}")
+    else:
+        print(f"wrote {p_sum} and {p_csv}")
     return 0

@@ -23,7 +23,7 @@ from geometry_msgs.msg import Quaternion, Vector3
 from numpy.typing import ArrayLike, NDArray
 from sensor_msgs.msg import Imu
 
-from rins_msgs.msg import EncoderAxis, EncoderReading, NavError, NavState
+from rins_msgs.msg import EncoderAxis, EncoderReading, FilterState, NavError, NavState
 from rins_sim.ros import cdr
 from rins_sim.world import frames
 from rins_sim.world.grid import NS_PER_S
@@ -237,6 +237,32 @@ def nav_state_from_msg(msg: NavState) -> tuple[int, FloatArray, FloatArray, floa
     v = msg.velocity_ned
     return (from_time(msg.header.stamp), C, np.array([v.x, v.y, v.z]), msg.latitude,
             msg.longitude, msg.height)
+
+
+def filter_state_msg(stamp_ns: int, mode: int, sensor_errors: ArrayLike, cov: ArrayLike
+                     ) -> FilterState:
+    """A ``FilterState`` of the filter at one row (SI; order of the message definition).
+
+    Parameters
+    ----------
+    stamp_ns : int
+    mode : int
+        ``NavState.MODE_CINS`` or ``MODE_RINS``.
+    sensor_errors : array_like, shape (n - 9,)
+        The sensor-error estimates in use.
+    cov : array_like, shape (n, n)
+        Error-state covariance.
+    """
+    c = np.asarray(cov, dtype=float)
+    m = FilterState()
+    m.header.stamp = to_time(stamp_ns)
+    m.header.frame_id = NED_FRAME
+    m.mode = int(mode)
+    m.n_states = int(c.shape[0])
+    m.sigma = [float(x) for x in np.sqrt(np.maximum(np.diag(c), 0.0))]
+    m.sensor_errors = [float(x) for x in np.asarray(sensor_errors, dtype=float).ravel()]
+    m.navigation_covariance = [float(x) for x in c[:9, :9].ravel()]
+    return m
 
 
 def nav_error_msg(stamp_ns: int, mode: int, attitude_rad: ArrayLike, velocity_mps: ArrayLike,

@@ -49,7 +49,9 @@ def _arr(v: Any) -> FloatArray:
 
 
 def odometry_msg(stamp_ns: int, frame_id: str, child_frame_id: str, p_l: ArrayLike,
-                 C_lf: ArrayLike, v_f: ArrayLike, omega_f: ArrayLike) -> Odometry:
+                 C_lf: ArrayLike, v_f: ArrayLike, omega_f: ArrayLike,
+                 pose_cov: ArrayLike | None = None,
+                 twist_cov: ArrayLike | None = None) -> Odometry:
     """An ``Odometry`` (module docstring).
 
     Parameters
@@ -63,6 +65,9 @@ def odometry_msg(stamp_ns: int, frame_id: str, child_frame_id: str, p_l: ArrayLi
         FLU body to L.
     v_f, omega_f : array_like, shape (3,)
         Ground velocity [m/s] and angular rate relative to L [rad/s], FLU axes.
+    pose_cov, twist_cov : array_like, shape (36,), optional
+        Covariances (a navigation filter's, :func:`rins_sim.world.enu.std_covariances`);
+        zeros (unknown) without.
     """
     m = Odometry()
     m.header.stamp = to_time(stamp_ns)
@@ -74,6 +79,10 @@ def odometry_msg(stamp_ns: int, frame_id: str, child_frame_id: str, p_l: ArrayLi
     m.pose.pose.orientation = Quaternion(x=x, y=y, z=z, w=w)
     m.twist.twist.linear = _vec(v_f)
     m.twist.twist.angular = _vec(omega_f)
+    if pose_cov is not None:
+        m.pose.covariance = [float(x) for x in np.asarray(pose_cov, dtype=float).ravel()]
+    if twist_cov is not None:
+        m.twist.covariance = [float(x) for x in np.asarray(twist_cov, dtype=float).ravel()]
     return m
 
 
@@ -101,8 +110,12 @@ def ned_from_odometry(msg: Odometry, local: LocalEnu
 
 
 def navsatfix_msg(stamp_ns: int, frame_id: str, lat_rad: float, lon_rad: float,
-                  h_m: float) -> NavSatFix:
-    """A ``NavSatFix`` of a WGS-84 position (module docstring)."""
+                  h_m: float, cov_enu: ArrayLike | None = None) -> NavSatFix:
+    """A ``NavSatFix`` of a WGS-84 position (module docstring).
+
+    ``cov_enu`` (shape (9,), east/north/up [m^2]) sets ``position_covariance`` with type
+    KNOWN; without it the type is UNKNOWN.
+    """
     m = NavSatFix()
     m.header.stamp = to_time(stamp_ns)
     m.header.frame_id = frame_id
@@ -111,6 +124,9 @@ def navsatfix_msg(stamp_ns: int, frame_id: str, lat_rad: float, lon_rad: float,
     m.longitude = math.degrees(float(lon_rad))
     m.altitude = float(h_m)
     m.position_covariance_type = NavSatFix.COVARIANCE_TYPE_UNKNOWN
+    if cov_enu is not None:
+        m.position_covariance = [float(x) for x in np.asarray(cov_enu, dtype=float).ravel()]
+        m.position_covariance_type = NavSatFix.COVARIANCE_TYPE_KNOWN
     return m
 
 

@@ -2,7 +2,7 @@
 
 Both are the truth plus white Gaussian noise, taken at the filter's update epochs
 ``t_e = e / rate`` (time since the scenario start). The noise of epoch ``e`` comes from a
-generator seeded with ``(seed, stream, e // BLOCK)``, so a value depends on its epoch only:
+generator seeded with ``(*seed, stream, e // BLOCK)``, so a value depends on its epoch only:
 a run in chunks, a live node and an offline run see the same numbers (the scheme of
 :mod:`rins_sim.world.height_sensor`).
 
@@ -31,11 +31,17 @@ _FIX_STREAM = 0x6678  # "fx"
 _VEL_STREAM = 0x766C  # "vl"
 
 
+def seed_key(seed: int, run: int = -1) -> tuple[int, ...]:
+    """Seed key of a run's aiding noise: ``(seed,)`` alone, ``(seed, run)`` in a campaign
+    (``imu.run >= 0``), so every run of a campaign has its own realization."""
+    return (int(seed),) if run < 0 else (int(seed), 0x7275, int(run))
+
+
 @dataclass(eq=False)
 class _Noise:
     """Standard normal triples indexed by epoch, from blocks of a seeded generator."""
 
-    seed: int
+    seed: tuple[int, ...]
     stream: int
     _cache: dict[int, FloatArray] = field(default_factory=dict, repr=False)
 
@@ -44,7 +50,7 @@ class _Noise:
         if b not in self._cache:
             if len(self._cache) > 4:
                 self._cache.clear()
-            rng = np.random.default_rng([self.seed, self.stream, b])
+            rng = np.random.default_rng([*self.seed, self.stream, b])
             self._cache[b] = rng.standard_normal((BLOCK, 3))
         return self._cache[b][e - b * BLOCK]
 
@@ -59,12 +65,13 @@ class FixSensor:
         ``position_true(t_rel_s) -> (lat_rad, lon_rad, h_m)`` of one time [s].
     sigma_m : float
         Noise standard deviation on north, east and down [m], >= 0.
-    seed : int
+    seed : tuple of int
+        The noise's seed key (:func:`seed_key`).
     """
 
     position_true: Callable[[float], tuple[float, float, float]]
     sigma_m: float
-    seed: int = 0
+    seed: tuple[int, ...] = (0,)
     _noise: _Noise = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -92,12 +99,13 @@ class VelocitySensor:
         in body axes (forward, right, down).
     sigma_mps : float
         Noise standard deviation on each axis [m/s], >= 0.
-    seed : int
+    seed : tuple of int
+        The noise's seed key (:func:`seed_key`).
     """
 
     velocity_true: Callable[[float], FloatArray]
     sigma_mps: float
-    seed: int = 0
+    seed: tuple[int, ...] = (0,)
     _noise: _Noise = field(init=False, repr=False)
 
     def __post_init__(self) -> None:

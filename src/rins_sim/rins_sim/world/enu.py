@@ -229,3 +229,40 @@ def angular_rate_flu(C_lf_prev: ArrayLike, C_lf: ArrayLike, dt_s: float) -> Floa
     """
     dC = np.asarray(C_lf_prev, dtype=float).T @ np.asarray(C_lf, dtype=float)
     return dcm_to_rotvec(dC) / dt_s
+
+
+def std_covariances(P_nav: ArrayLike, C_nb: ArrayLike
+                    ) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """ROS covariance fields of a navigation filter's 9 x 9 error covariance.
+
+    Parameters
+    ----------
+    P_nav : array_like, shape (9, 9)
+        Covariance of the attitude (about N, E, D) [rad], velocity (NED) [m/s] and position
+        (NED) [m] errors.
+    C_nb : array_like, shape (3, 3)
+        Body (FRD) to NED.
+
+    Returns
+    -------
+    pose : ndarray, shape (36,)
+        ``Odometry.pose.covariance``: position then rotation about the L axes (ENU; the
+        local frame at the position, a good approximation of L near its origin), row-major.
+    twist : ndarray, shape (36,)
+        ``Odometry.twist.covariance``: linear velocity in body FLU; the angular-rate block
+        is not estimated (zeros).
+    fix : ndarray, shape (9,)
+        ``NavSatFix.position_covariance``: east, north, up [m^2], row-major.
+    """
+    P = np.asarray(P_nav, dtype=float).reshape(9, 9)
+    t = C_ENU_NED
+    att, vel, pos = slice(0, 3), slice(3, 6), slice(6, 9)
+    pose = np.zeros((6, 6))
+    pose[:3, :3] = t @ P[pos, pos] @ t.T
+    pose[3:, 3:] = t @ P[att, att] @ t.T
+    pose[:3, 3:] = t @ P[pos, att] @ t.T
+    pose[3:, :3] = pose[:3, 3:].T
+    c_fn = C_FRD_FLU.T @ np.asarray(C_nb, dtype=float).T  # NED -> FLU
+    twist = np.zeros((6, 6))
+    twist[:3, :3] = c_fn @ P[vel, vel] @ c_fn.T
+    return pose.ravel(), twist.ravel(), pose[:3, :3].ravel().copy()

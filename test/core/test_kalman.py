@@ -1,0 +1,186 @@
+"""The navigation filter in the streaming core: alignment against theory, self-calibration,
+chunk invariance, consistency (NEES) over an ensemble, and the rules of its parameters."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from rins_nav.core.kalman import alignment_theory, nees, triad
+from rins_nav.core.offline import run_offline
+from rins_sim.errors import ConfigError
+from rins_sim.world import frames
+from rins_sim.world.earth import WGS84_OMEGA_IE_RPS
+from rins_sim.world.scenario import load_scenario
+from rins_sim.world.simulate import World
+from rins_sim.world.turntable import turntable_from_config
+
+DPH = math.pi / 180.0 / 3600.0
+CLEAN = [
+    "imu.gyro_scale_factor_ppm=[0.0, 0.0, 0.0]", "imu.accel_scale_factor_ppm=[0.0, 0.0, 0.0]",
+    "imu.gyro_misalignment_ppm=[0.0, 0.0, 0.0, 0.0, 0.0, 0.0]",
+    "imu.accel_misalignment_ppm=[0.0, 0.0, 0.0, 0.0, 0.0, 0.0]",
+    "imu.gyro_bias_instability_dph=0.0", "imu.accel_bias_instability_mps2=0.0",
+]
+CINS = ["nav.mode=cins", "turntable.scheme=none"]
+
+
+def scenario(*items: str):
+    return load_scenario("config/default.yaml", [*CLEAN, "nav.filter=ekf", *items])
+
+
+# -- alignment --------------------------------------------------------------------------------
+
+
+def test_triad_recovers_a_known_attitude():
+    lat = math.radians(35.7)
+    C_nb = frames.euler_to_dcm(0.02, -0.01, 1.1)
+    f_b = C_nb.T @ np.array([0.0, 0.0, -9.8])
+    w_b = C_nb.T @ (WGS84_OMEGA_IE_RPS * np.array([math.cos(lat), 0.0, -math.sin(lat)]))
+    err = frames.small_angle_error(C_nb, triad(f_b, w_b, lat, WGS84_OMEGA_IE_RPS))
+    assert np.max(np.abs(err)) < 1e-12
+
+
+@pytest.mark.parametrize("case", [CINS, [], ["turntable.axis=z"]], ids=["cins", "rins_x",
+                                                                       "rins_z_carousel"])
+def test_coarse_alignment_heading_equals_the_gyrocompass_theory(case):
+    """Noise-free gyro bias only: the heading error after ``align_s`` is the closed form
+    ``-atan2(eps_E, omega_ie cos L + eps_N)`` of the body-averaged bias (carouseling); the
+    tilt is exact. Fixed IMU: the whole bias; about x: its x part; about z (vertical): 0."""
+    bias_dph = np.array([2.0, -1.5, 1.0])
+    sc = scenario("shared.duration_s=125.0", "shared.heading_deg=30.0", "nav.align_s=120.0",
+                  f"imu.gyro_bias_dph=[{bias_dph[0]}, {bias_dph[1]}, {bias_dph[2]}]",
+                  "imu.accel_bias_mps2=[0.0, 0.0, 0.0]", "imu.gyro_arw_dpsh=0.0",
+                  "imu.accel_vrw_mpsph=0.0", *case)
+    r = run_offline(sc, open_loop=False)
+    assert r.filter_final is not None and r.filter_final["aligned_at_s"] == 120.0
+    i = int(np.nonzero(r.t_s == 120.0)[0][0])
+    err = r.errors.attitude_rad[i]
+    world = World.from_scenario(sc)
+    t = np.arange(1, 24001) / 200.0
+    if sc.nav.mode == "rins":
+        cbs = turntable_from_config(sc.turntable).C_bs(t)
+    else:
+        cbs = np.broadcast_to(np.eye(3), (t.shape[0], 3, 3))
+    theory = alignment_theory(world.truth(np.array([120.0])).C_nb[0], cbs, bias_dph * DPH,
+                              math.radians(sc.world.latitude_deg), WGS84_OMEGA_IE_RPS)
+    assert abs(err[2] - theory) < 1e-5 + 1e-4 * abs(theory)
+    assert np.max(np.abs(err[:2])) < 1e-7
+    if case == ["turntable.axis=z"]:
+        assert abs(theory) < 1e-6
+    else:
+        assert abs(theory) > math.radians(1.0)  # the check is not vacuous
+
+
+# -- self-calibration -----------------------------------------------------------------------
+
+
+def _selfcal(*case: str):
+    sc = scenario("shared.duration_s=600.0", "imu.gyro_bias_dph=[20.0, -15.0, 10.0]",
+                  "imu.accel_bias_mps2=[0.015, -0.01, 0.02]", "nav.zupt=always",
+                  "nav.zupt_sigma_mps=0.001", "nav.fix_rate_hz=1.0", "nav.fix_sigma_m=1.0",
+                  "nav.output_rate_hz=1.0", *case)
+    r = run_offline(sc, open_loop=False)
+    f = r.filter_final
+    p0 = sc.imu
+    names = list(f["estimate"])
+    est = np.array([f["estimate"][k] for k in names])
+    sig = np.array([f["sigma"][k] for k in names])
+    true = np.array([f["true_turn_on"][k] for k in names])
+    prior = np.abs(np.concatenate([p0.gyro_bias_dph, p0.accel_bias_mps2]))
+    return names, est, sig, true, prior
+
+
+def test_rotation_makes_the_biases_observable_on_a_stationary_base():
+    """CINS: the horizontal accelerometer biases stay inseparable from tilt and the vertical
+    gyro bias from heading (their sigma stays near the prior); the two-axis RINS estimates
+    every bias (sigma a small part of the prior) and each estimate is within 4 sigma."""
+    _, est_c, sig_c, true_c, prior = _selfcal(*CINS)
+    assert np.all(sig_c[[3, 4]] > 0.5 * prior[[3, 4]])  # ba_x, ba_y
+    assert sig_c[2] > 0.5 * prior[2]  # bg_z
+    _, est_r, sig_r, true_r, _ = _selfcal("turntable.scheme=two_axis",
+                                          "turntable.inner_rate_dps=18.0")
+    assert np.all(sig_r[3:] < 0.01 * prior[3:]), sig_r
+    assert np.all(sig_r[:3] < 0.1 * prior[:3]), sig_r
+    assert np.all(np.abs(est_r - true_r) < 4.0 * sig_r), (est_r, true_r, sig_r)
+
+
+# -- invariance ---------------------------------------------------------------------------
+
+
+def test_filter_run_does_not_depend_on_the_chunking():
+    sc = scenario("shared.duration_s=30.0", "nav.fix_rate_hz=1.0", "nav.align_s=10.0",
+                  "nav.zupt=align", "nav.fine_align_s=10.0")
+    a = run_offline(sc, open_loop=False)
+    b = run_offline(sc, open_loop=False, chunk=777)
+    assert np.array_equal(a.errors.attitude_rad, b.errors.attitude_rad)
+    assert np.array_equal(a.errors.position_m, b.errors.position_m)
+    assert np.array_equal(a.filter_cov, b.filter_cov)
+    assert np.array_equal(a.filter_est, b.filter_est)
+
+
+def test_without_filter_nothing_changes():
+    """``nav.filter: none`` (the default) is the free-inertial run, bit for bit."""
+    sc = load_scenario("config/default.yaml", ["shared.duration_s=20.0"])
+    r = run_offline(sc, open_loop=False)
+    assert r.filter_final is None and r.filter_est is None
+
+
+# -- consistency --------------------------------------------------------------------------
+
+
+def _chi2_bounds(dof: int, p: float = 0.95) -> tuple[float, float]:
+    """Two-sided chi-square quantiles (Wilson-Hilferty; accurate to a fraction of a % here)."""
+    z = 1.959963984540054 if p == 0.95 else None
+    a = 2.0 / (9.0 * dof)
+    lo = dof * (1.0 - a - z * math.sqrt(a)) ** 3
+    hi = dof * (1.0 - a + z * math.sqrt(a)) ** 3
+    return lo, hi
+
+
+def test_filter_covariance_matches_the_ensemble_nees():
+    """Over N runs (turn-on biases drawn per run, white noise; the model the filter assumes)
+    the average NEES of the 15 states lies inside the chi-square 95 % band for >= 90 % of
+    the epochs."""
+    n_runs = 24
+    values = []
+    for i in range(n_runs):
+        sc = scenario("shared.duration_s=120.0", "imu.rate_hz=100.0",
+                      "turntable.encoder_rate_hz=100.0", "nav.output_rate_hz=1.0",
+                      "imu.gyro_bias_dph=[0.0, 0.0, 0.0]", "imu.accel_bias_mps2=[0.0, 0.0, 0.0]",
+                      "imu.gyro_bias_sigma_dph=[10.0, 10.0, 10.0]",
+                      "imu.accel_bias_sigma_mps2=[0.01, 0.01, 0.01]",
+                      "nav.filter_attitude_sigma_deg=[0.0001, 0.0001, 0.0001]",
+                      "nav.filter_velocity_sigma_mps=0.0001", "nav.filter_position_sigma_m=0.0001",
+                      "nav.fix_rate_hz=1.0", "nav.fix_sigma_m=0.5", "imu.seed=7", f"imu.run={i}")
+        r = run_offline(sc, open_loop=False)
+        truth = r.filter_final["true_turn_on"]
+        b_true = np.array([truth[k] for k in truth])
+        b_true[:3] *= DPH
+        e = np.concatenate([r.errors.attitude_rad, r.errors.velocity_mps, r.errors.position_m,
+                            b_true[None] - r.filter_est], axis=1)
+        values.append(nees(e[1:], r.filter_cov[1:]))
+    mean = np.mean(values, axis=0)
+    lo, hi = _chi2_bounds(15 * n_runs)
+    inside = np.mean((mean >= lo / n_runs) & (mean <= hi / n_runs))
+    assert inside >= 0.9, (inside, mean.min(), mean.max(), lo / n_runs, hi / n_runs)
+
+
+# -- rules ----------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("items, words", [
+    (["nav.fix_rate_hz=1.0"], "nav.filter"),
+    (["nav.filter=ekf", "nav.filter_propagation_hz=2.5"], "whole multiple"),
+    (["nav.filter=ekf", "nav.fix_rate_hz=0.3"], "nav.filter_rate_hz"),
+    (["nav.filter=ekf", "nav.align_s=60.0", "shared.trajectory=marine"], "stationary"),
+    (["nav.filter=ekf", "nav.zupt=align"], "nav.align_s"),
+    (["nav.filter=ekf", "nav.vertical_channel=aided"], "aided"),
+    (["nav.filter=ekf", "nav.fix_outage_s=[100.0, 50.0]"], "before"),
+])
+def test_filter_rules_name_the_parameters(items, words):
+    with pytest.raises(ConfigError) as exc:
+        load_scenario("config/default.yaml", items)
+    assert words in str(exc.value)

@@ -184,3 +184,68 @@ def test_filter_rules_name_the_parameters(items, words):
     with pytest.raises(ConfigError) as exc:
         load_scenario("config/default.yaml", items)
     assert words in str(exc.value)
+
+
+# -- one filter for every path --------------------------------------------------------------
+
+FEED_CASES = {
+    "cins_increment": [*CINS, "imu.output=increment"],
+    "rins_two_axis_rate": ["turntable.scheme=two_axis", "turntable.inner_rate_dps=25.0",
+                           "turntable.rate_dps=60.0", "imu.output=rate"],
+}
+
+
+@pytest.mark.parametrize("case", list(FEED_CASES))
+@pytest.mark.parametrize("fix_source", ["sim", "topic"])
+def test_message_by_message_with_the_filter_equals_rins_sim(case, fix_source):
+    """The node's path (one message at a time, shuffled within a window; fixes from a
+    topic or simulated) gives ``rins sim``'s rows, filter covariance included, bit for bit."""
+    from rins_nav.core.stream import StreamConfig, StreamNavigator
+    from rins_sim.world.grid import SampleGrid
+    from rins_testing.fuzz_stream import sim_messages
+
+    items = ["shared.duration_s=4.0", "imu.rate_hz=100.0", "turntable.encoder_rate_hz=100.0",
+             "nav.output_rate_hz=10.0", "nav.fix_rate_hz=1.0", "nav.filter_rate_hz=2.0",
+             "nav.align_s=1.0", "nav.zupt=align", "nav.fine_align_s=1.0",
+             "imu.gyro_bias_dph=[10.0, -20.0, 30.0]", "imu.seed=3", *FEED_CASES[case]]
+    sc_sim = scenario(*items)
+    ref = run_offline(sc_sim, open_loop=False)
+    sc = scenario(*items, f"nav.fix_source={fix_source}")
+    world = World.from_scenario(sc)
+    msgs, sim = sim_messages(sc)
+    cfg = StreamConfig.from_scenario(sc, world)
+    if fix_source == "topic":  # the simulated fixes, published on their epochs
+        source = StreamConfig.from_scenario(sc_sim, world).aiding.fix
+        g = SampleGrid(sc.world.epoch_s, sc.imu.rate_hz)
+        for e in range(2, 9, 2):
+            t = e * 0.5
+            msgs.append(("fix", g.stamp_ns(int(round(t * 100))), source(e, t)))
+        order = {"fix": 0, "truth": 1, "imu": 2, "enc": 3}
+        msgs.sort(key=lambda m: (m[1], order[m[0]]))
+    rng = np.random.default_rng(1)
+    fed = []
+    for i in range(0, len(msgs), 6):  # shuffled within a window (not the fixes' order)
+        block = msgs[i:i + 6]
+        rng.shuffle(block)
+        fed.extend(sorted(block, key=lambda m: m[0] != "fix"))
+    core = StreamNavigator(cfg)
+    for kind, stamp, p in fed:
+        if kind == "imu":
+            core.push_imu(stamp, p[0], p[1])
+        elif kind == "enc":
+            core.push_encoder(stamp, p[0], p[1])
+        elif kind == "fix":
+            core.push_fix(stamp, *p)
+        else:
+            core.push_truth(stamp, *p)
+        core.poll(0)
+    rows = {}
+    for b in core.take_errors():
+        for j, k in enumerate(b.key.tolist()):
+            rows[k] = (b.errors.position_m[j], b.errors.attitude_rad[j], b.filter_cov[j])
+    assert core.filter is not None and core.filter.summary.fix == 3  # t = 2, 3, 4 s
+    for j, k in enumerate(ref.k.tolist()):
+        p, a, c = rows[k]
+        assert p.tobytes() == ref.errors.position_m[j].tobytes(), k
+        assert a.tobytes() == ref.errors.attitude_rad[j].tobytes(), k
+        assert c.tobytes() == ref.filter_cov[j].tobytes(), k

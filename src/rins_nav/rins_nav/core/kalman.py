@@ -335,9 +335,11 @@ class _Aligner:
             f_b = np.einsum("nij,nj->ni", c_m, f)
         else:
             w_b, f_b = w, f
-        self.sum_w += np.sum(w_b * h[:, None], axis=0)
-        self.sum_f += np.sum(f_b * h[:, None], axis=0)
-        self.time_s += float(np.sum(h))
+        # sequential sums (cumsum adds in order), so the result does not depend on how the
+        # samples were split into calls
+        self.sum_w = np.cumsum(np.vstack([self.sum_w, w_b * h[:, None]]), axis=0)[-1]
+        self.sum_f = np.cumsum(np.vstack([self.sum_f, f_b * h[:, None]]), axis=0)[-1]
+        self.time_s = float(np.cumsum(np.concatenate([[self.time_s], h]))[-1])
 
     def attitude(self, lat_rad: float, omega_ie_rps: float) -> FloatArray:
         return triad(self.sum_f / self.time_s, self.sum_w / self.time_s, lat_rad, omega_ie_rps)

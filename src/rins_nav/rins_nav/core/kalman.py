@@ -66,6 +66,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
 from rins_nav.core.mechanization import Navigator, NavStates, c_bs_from_encoder
@@ -386,11 +387,12 @@ class ErrorStateFilter:
         self._aligner = _Aligner(axes) if cfg.align_s > 0.0 else None
         self._step_s = cfg.update_period_s / cfg.substeps
         self._sub = 0  # sub-steps closed so far
-        self._buf: list[tuple[FloatArray, FloatArray, FloatArray, FloatArray]] = []
+        self._buf: list[tuple[FloatArray, FloatArray, FloatArray]] = []
         self._t_step0 = 0.0  # start of the open sub-step [s]
         self._t_closed = 0.0  # stamp of the sample that closed the last sub-step [s]
         self.summary = FilterSummary()
         self._fixed_idx = [5, 8] if cfg.vertical_fixed else []
+        self._q_diag = np.ascontiguousarray(np.repeat(cfg.q_psd, 3)[:n])
         self._zero_fixed()
 
     @property
@@ -439,36 +441,49 @@ class ErrorStateFilter:
         ests = [self.estimates()]
         covs = [self.P.copy()]
         parts: list[NavStates] = []
+        tol = 1e-9 * self._step_s
+        S = self.cfg.substeps
         i = 0
         while i < n:
-            t_end = self._t_step0 + self._step_s
-            j = int(np.searchsorted(t, t_end - 1e-9 * self._step_s, side="left"))
-            closes = j < n
-            end = j + 1 if closes else n
+            # navigate up to the next update epoch in one call: the navigator and the
+            # compensation change only there
+            t_epoch = (self._sub // S + 1) * S * self._step_s
+            j = int(np.searchsorted(t, t_epoch - tol, side="left"))
+            end = j + 1 if j < n else n
             sl = slice(i, end)
             w_c, f_c = self.compensate(w[sl], f[sl])
             a_sl = None if ang is None else ang[sl]
-            a_before = nav.angles_rad
+            if self._aligner is not None:
+                self._aligner.add(t[sl], w[sl], f[sl], a_sl, nav.angles_rad)
             if ang is None:
                 st = nav.update_rates(t[sl], w_c, f_c)
             else:
                 st = nav.update_rates(t[sl], w_c, f_c, a_sl, None if rat is None else rat[sl])
-            if self._aligner is not None:
-                self._aligner.add(t[sl], w[sl], f[sl], a_sl, a_before)
-            else:
-                self._buf.append((st.C_ns, w_c, f_c, t[sl]))
-            snap[i:end] = len(ests) - 1
-            if closes:
-                self._close_step(nav, st, float(t[j]))
-                ests.append(self.estimates())
-                covs.append(self.P.copy())
-                snap[j] = len(ests) - 1
+            # the covariance steps inside it
+            a = 0
+            m = end - i
+            while a < m:
+                jj = int(np.searchsorted(t[i:end], self._t_step0 + self._step_s - tol,
+                                         side="left"))
+                b = jj + 1 if jj < m else m
+                if self._aligner is None:
+                    self._buf.append((st.C_ns[a:b], w_c[a:b], f_c[a:b]))
+                snap[i + a:i + b] = len(ests) - 1
+                if jj < m:
+                    self._close_step(nav, st, jj)
+                    ests.append(self.estimates())
+                    covs.append(self.P.copy())
+                    snap[i + jj] = len(ests) - 1
+                a = b
             parts.append(st)
             i = end
         return NavStates.concatenate(parts), snap, np.array(ests), np.array(covs)
 
     # -- steps and epochs --------------------------------------------------------------------
-    def _close_step(self, nav: Navigator, st: NavStates, t_s: float) -> None:
+    def _close_step(self, nav: Navigator, st: NavStates, at: int) -> None:
+        """Close the covariance step that ends at sample ``at`` of ``st`` (an epoch: the
+        last sample of ``st``, where the navigator's state is)."""
+        t_s = float(st.t_s[at])
         t_before = self._t_closed
         self._t_closed = t_s
         self._sub += 1
@@ -479,7 +494,7 @@ class ErrorStateFilter:
             if epoch and t_s >= self.cfg.align_s - 1e-9:
                 self._finish_alignment(nav, st, t_s)
             return
-        self._propagate(nav, t_s - t_before)
+        self._propagate(st, at, t_s - t_before)
         if epoch:
             self._update(nav, st, e, t_s)
 
@@ -509,68 +524,21 @@ class ErrorStateFilter:
         p[3, 3] = p[4, 4] = p[5, 5] = max(self.cfg.zupt_sigma_mps, 1e-3) ** 2
         self._zero_fixed()
 
-    def _propagate(self, nav: Navigator, dt: float) -> None:
+    def _propagate(self, st: NavStates, at: int, dt: float) -> None:
         if not self._buf:
             return
         c_ns = np.concatenate([b[0] for b in self._buf])
         w = np.concatenate([b[1] for b in self._buf])
         f = np.concatenate([b[2] for b in self._buf])
         self._buf = []
-        c_mean = np.mean(c_ns, axis=0)
-        f_n = np.mean(np.einsum("nij,nj->ni", c_ns, f), axis=0)
-        lat, _, h = nav.position
-        v = nav.v_n
-        F = self._F(c_mean, f_n, lat, h, v, c_ns, w, f)
-        Fd = F * dt
-        phi = np.eye(self.n) + Fd + 0.5 * (Fd @ Fd)
-        q = self._Q()
-        qd = 0.5 * (phi @ q @ phi.T + q) * dt
-        self.P = phi @ self.P @ phi.T + qd
-        self.P = 0.5 * (self.P + self.P.T)
-        self._zero_fixed()
-
-    def _F(self, c_ns: FloatArray, f_n: FloatArray, lat: float, h: float, v: FloatArray,
-           c_all: FloatArray, w_s: FloatArray, f_s: FloatArray) -> FloatArray:
-        n = self.n
-        om = self.cfg.omega_ie_rps
-        r_n, r_e = (float(x) for x in earth.radii(lat))
-        rm, re = r_n + h, r_e + h
-        sl, cl = math.sin(lat), math.cos(lat)
-        tl = sl / cl
-        vn, ve, vd = (float(x) for x in v)
-        w_ie = np.array([om * cl, 0.0, -om * sl])
-        w_en = np.array([ve / re, -vn / rm, -ve * tl / re])
-        w_in = w_ie + w_en
-        # derivatives of the rates with the velocity and the position errors
-        d_en_dv = np.array([[0.0, 1.0 / re, 0.0], [-1.0 / rm, 0.0, 0.0],
-                            [0.0, -tl / re, 0.0]])
-        d_ie_dr = np.zeros((3, 3))
-        d_ie_dr[:, 0] = np.array([-om * sl, 0.0, -om * cl]) / rm
-        d_en_dr = np.zeros((3, 3))
-        d_en_dr[2, 0] = -ve / (cl * cl) / re / rm
-        d_en_dr[:, 2] = -np.array([-ve / re ** 2, vn / rm ** 2, ve * tl / re ** 2])
-        sk = frames.skew
-        F = np.zeros((n, n))
-        F[PSI, PSI] = -sk(w_in)
-        F[PSI, DV] = -d_en_dv
-        F[PSI, DR] = -(d_ie_dr + d_en_dr)
-        F[PSI, BG] = c_ns
-        F[DV, PSI] = -sk(f_n)
-        F[DV, DV] = -sk(2.0 * w_ie + w_en) + sk(v) @ d_en_dv
-        F[DV, DR] = sk(v) @ (2.0 * d_ie_dr + d_en_dr)
+        lat, h = float(st.lat_rad[at]), float(st.h_m[at])
         g = float(earth.normal_gravity_mps2(lat, h))
-        F[5, 8] += 2.0 * g / math.sqrt(rm * re)
-        F[DV, BA] = c_ns
-        F[DR, DV] = np.eye(3)
-        if n > 15:
-            F[PSI, KG] = np.mean(c_all * w_s[:, None, :], axis=0)
-            F[DV, KA] = np.mean(c_all * f_s[:, None, :], axis=0)
-        return F
-
-    def _Q(self) -> FloatArray:
-        q = self.cfg.q_psd
-        diag = np.repeat(q, 3)[: self.n]
-        return np.diag(diag)
+        r_n, r_e = (float(x) for x in earth.radii(lat))
+        _propagate_cov(np.ascontiguousarray(c_ns), np.ascontiguousarray(w),
+                       np.ascontiguousarray(f), float(dt), lat, h,
+                       np.ascontiguousarray(st.v_n[at]), self.cfg.omega_ie_rps, g, r_n, r_e,
+                       self._q_diag, self.P)
+        self._zero_fixed()
 
     def _zero_fixed(self) -> None:
         for i in self._fixed_idx:
@@ -664,6 +632,134 @@ def nees(err: ArrayLike, P: ArrayLike) -> FloatArray:
     e = np.asarray(err, dtype=float)
     p = np.asarray(P, dtype=float)
     return np.einsum("mi,mi->m", e, np.linalg.solve(p, e[..., None])[..., 0])
+
+
+# ---------------------------------------------------------------------------------------------
+# covariance propagation (compiled)
+
+
+@njit(cache=True)
+def _propagate_cov(c_ns: FloatArray, w_s: FloatArray, f_s: FloatArray, dt: float, lat: float,
+                   h: float, v: FloatArray, om: float, g: float, r_n: float, r_e: float,
+                   q: FloatArray, P: FloatArray) -> None:  # pragma: no cover - compiled
+    """``P <- Phi P Phi^T + Q_d`` over one step (module docstring), in place.
+
+    ``c_ns`` (m, 3, 3), ``w_s`` and ``f_s`` (m, 3): the navigator's sensor attitudes and the
+    compensated samples of the step; ``q`` (n,): spectral densities per state.
+    """
+    n = P.shape[0]
+    m = c_ns.shape[0]
+    cm = np.zeros((3, 3))
+    fn = np.zeros(3)
+    kw = np.zeros((3, 3))
+    kf = np.zeros((3, 3))
+    for k in range(m):
+        for i in range(3):
+            for j in range(3):
+                c = c_ns[k, i, j]
+                cm[i, j] += c
+                fn[i] += c * f_s[k, j]
+                kw[i, j] += c * w_s[k, j]
+                kf[i, j] += c * f_s[k, j]
+    for i in range(3):
+        fn[i] /= m
+        for j in range(3):
+            cm[i, j] /= m
+            kw[i, j] /= m
+            kf[i, j] /= m
+    rm = r_n + h
+    re = r_e + h
+    sl = math.sin(lat)
+    cl = math.cos(lat)
+    tl = sl / cl
+    vn, ve, vd = v[0], v[1], v[2]
+    w_ie = np.array([om * cl, 0.0, -om * sl])
+    w_en = np.array([ve / re, -vn / rm, -ve * tl / re])
+    w_in = w_ie + w_en
+    w_co = 2.0 * w_ie + w_en
+    # derivatives of the rates with the velocity and position errors
+    d_en_dv = np.zeros((3, 3))
+    d_en_dv[0, 1] = 1.0 / re
+    d_en_dv[1, 0] = -1.0 / rm
+    d_en_dv[2, 1] = -tl / re
+    d_r = np.zeros((3, 3))  # d(omega_ie + omega_en) / d(dr)
+    d_r2 = np.zeros((3, 3))  # d(2 omega_ie + omega_en) / d(dr)
+    d_ie_n = np.array([-om * sl / rm, 0.0, -om * cl / rm])
+    d_en_n = np.array([0.0, 0.0, -ve / (cl * cl) / re / rm])
+    d_en_d = np.array([ve / (re * re), -vn / (rm * rm), -ve * tl / (re * re)])
+    for i in range(3):
+        d_r[i, 0] = d_ie_n[i] + d_en_n[i]
+        d_r2[i, 0] = 2.0 * d_ie_n[i] + d_en_n[i]
+        d_r[i, 2] = d_en_d[i]
+        d_r2[i, 2] = d_en_d[i]
+    sv = np.zeros((3, 3))  # [v x]
+    sv[0, 1] = -vd
+    sv[0, 2] = ve
+    sv[1, 0] = vd
+    sv[1, 2] = -vn
+    sv[2, 0] = -ve
+    sv[2, 1] = vn
+    F = np.zeros((n, n))
+    for i in range(3):
+        for j in range(3):
+            F[i, 3 + j] = -d_en_dv[i, j]
+            F[i, 6 + j] = -d_r[i, j]
+            F[i, 9 + j] = cm[i, j]
+            F[3 + i, 12 + j] = cm[i, j]
+            a = 0.0
+            b = 0.0
+            for k in range(3):
+                a += sv[i, k] * d_en_dv[k, j]
+                b += sv[i, k] * d_r2[k, j]
+            F[3 + i, 3 + j] = a
+            F[3 + i, 6 + j] = b
+            if n > 15:
+                F[i, 15 + j] = kw[i, j]
+                F[3 + i, 18 + j] = kf[i, j]
+        F[6 + i, 3 + i] = 1.0
+    # - [omega_in x] (psi), - [f_n x] (dv from psi), - [(2 omega_ie + omega_en) x] (dv)
+    for vec, r0, c0 in ((w_in, 0, 0), (fn, 3, 0), (w_co, 3, 3)):
+        x, y, z = vec[0], vec[1], vec[2]
+        F[r0 + 0, c0 + 1] += z
+        F[r0 + 0, c0 + 2] -= y
+        F[r0 + 1, c0 + 0] -= z
+        F[r0 + 1, c0 + 2] += x
+        F[r0 + 2, c0 + 0] += y
+        F[r0 + 2, c0 + 1] -= x
+    F[5, 8] += 2.0 * g / math.sqrt(rm * re)
+    # Phi = I + F dt + (F dt)^2 / 2
+    phi = np.zeros((n, n))
+    for i in range(n):
+        for j in range(n):
+            s = 0.0
+            for k in range(n):
+                s += F[i, k] * F[k, j]
+            phi[i, j] = F[i, j] * dt + 0.5 * s * dt * dt
+        phi[i, i] += 1.0
+    # P = Phi P Phi^T + (Phi Q Phi^T + Q) dt / 2
+    tmp = np.zeros((n, n))
+    for i in range(n):
+        for j in range(n):
+            s = 0.0
+            for k in range(n):
+                s += phi[i, k] * P[k, j]
+            tmp[i, j] = s
+    out = np.zeros((n, n))
+    for i in range(n):
+        for j in range(i, n):
+            s = 0.0
+            sq = 0.0
+            for k in range(n):
+                s += tmp[i, k] * phi[j, k]
+                sq += phi[i, k] * q[k] * phi[j, k]
+            if i == j:
+                sq += q[i]
+            val = s + 0.5 * sq * dt
+            out[i, j] = val
+            out[j, i] = val
+    for i in range(n):
+        for j in range(n):
+            P[i, j] = out[i, j]
 
 
 # ---------------------------------------------------------------------------------------------

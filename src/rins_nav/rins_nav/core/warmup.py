@@ -1,7 +1,7 @@
 """Compile every numba kernel of rins once, ahead of any run, into numba's on-disk cache.
 
-The kernels (``@njit(cache=True)`` in :mod:`rins_nav.core.mechanization` and
-:mod:`rins_sim.world.imu_model`) are compiled on their first call and cached in the
+The kernels (``@njit(cache=True)`` in :mod:`rins_nav.core.mechanization`,
+:mod:`rins_sim.world.imu_model` and :mod:`rins_nav.core.kalman`) are compiled on their first call and cached in the
 ``__pycache__`` folder beside their module. On a fresh clone nothing is cached: the first
 ``rins run`` used to start four processes (two navigators, two IMU simulators) that each
 compiled the same kernels at once on a two-core machine, taking tens of seconds while the
@@ -29,7 +29,8 @@ from types import ModuleType
 
 import numpy as np
 
-KERNEL_MODULES = ("rins_nav.core.mechanization", "rins_sim.world.imu_model")
+KERNEL_MODULES = ("rins_nav.core.mechanization", "rins_sim.world.imu_model",
+                  "rins_nav.core.kalman")
 """Modules whose ``@njit`` functions are compiled here."""
 
 DURATION_S = 1.0
@@ -43,6 +44,8 @@ SCENARIOS: tuple[tuple[str, ...], ...] = (
      "shared.trajectory=straight_and_turn", "shared.straight_s=0.5"),
     ("nav.mode=rins", "imu.gyro_arw_dpsh=0.1", "imu.accel_vrw_mpsph=0.05",
      "imu.gyro_bias_instability_dph=1.0", "imu.accel_bias_instability_mps2=0.001"),
+    ("nav.mode=rins", "nav.filter=ekf", "nav.fix_rate_hz=1.0"),
+    ("nav.mode=cins", "turntable.scheme=none", "nav.filter=ekf", "nav.filter_states=21"),
 )
 """Overrides of the default scenario that, together, reach every kernel signature."""
 

@@ -1,5 +1,7 @@
-"""The navigation filter's cost: one hour at 200 Hz with the 15-state filter and 1 Hz fixes,
-end to end, beside the same run free-inertial (the issue's target: under 3x).
+"""The navigation filter's cost against the free-inertial run, end to end.
+
+One hour at 200 Hz with the 15-state filter and 1 Hz fixes, beside the same run
+free-inertial (the issue's target: under 3x).
 
 Each figure is a fresh ``rins sim`` process (the real verb, rows and ``filter.csv`` written as
 they are computed), best of ``--repeat``; the ratios are printed side by side::
@@ -42,6 +44,7 @@ def run(hours: float, sets: list[str], out: Path) -> float:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run every variant and print the times and ratios; returns 0."""
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--hours", type=float, default=1.0, help="simulated hours (default 1)")
     p.add_argument("--repeat", type=int, default=2, help="best of N (default 2)")

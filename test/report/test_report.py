@@ -124,6 +124,23 @@ def test_sweep_and_schemes(quick_report):
     assert all(s["horizontal_position_m"] > 0.0 for s in summary["schemes"])
 
 
+def test_filter_section(quick_report):
+    """Alignment against its closed form where the constant errors dominate the noise, the
+    self-calibration contrast CINS / RINS, and the consistency figure."""
+    out, _, _ = quick_report
+    summary = json.loads((out / "report.json").read_text())
+    f = summary["filter"]
+    assert (out / "filter.png").stat().st_size > 20_000
+    assert 'src="filter.png"' in (out / "index.html").read_text(encoding="utf-8")
+    for r in f["alignment"]:
+        spread = 4.0 * r["noise_sigma_deg"] + 0.05 * abs(r["theory_heading_deg"])
+        assert abs(r["coarse_heading_deg"] - r["theory_heading_deg"]) < spread + 0.05, r
+    by = {(r["scheme"].split()[0], r["bias"]): r for r in f["self_calibration"]}
+    assert by[("CINS", "ba_x_mps2")]["sigma"] > 0.5 * abs(by[("CINS", "ba_x_mps2")]["true"])
+    assert by[("RINS", "ba_x_mps2")]["sigma"] < 0.01 * abs(by[("RINS", "ba_x_mps2")]["true"])
+    assert f["consistency"]["inside"] >= 0.9
+
+
 CHROMIUM = os.environ.get("CHROMIUM") or shutil.which("chromium") or "/usr/bin/chromium"
 
 

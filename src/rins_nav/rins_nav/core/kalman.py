@@ -213,8 +213,10 @@ class Aiding:
 
     @classmethod
     def simulated(cls, cfg: FilterConfig, world: Any, seed: int, run: int = -1) -> Aiding:
-        """The simulated sources of a scenario's world (:mod:`rins_sim.world.aiding`),
-        their noise seeded from ``imu.seed`` and ``imu.run``."""
+        """The simulated sources of a scenario's world (:mod:`rins_sim.world.aiding`).
+
+        Their noise is seeded from ``imu.seed`` and ``imu.run``.
+        """
         from rins_sim.world.aiding import FixSensor, VelocitySensor, seed_key
 
         key = seed_key(seed, run)
@@ -481,8 +483,10 @@ class ErrorStateFilter:
 
     # -- steps and epochs --------------------------------------------------------------------
     def _close_step(self, nav: Navigator, st: NavStates, at: int) -> None:
-        """Close the covariance step that ends at sample ``at`` of ``st`` (an epoch: the
-        last sample of ``st``, where the navigator's state is)."""
+        """Close the covariance step that ends at sample ``at`` of ``st``.
+
+        At an epoch that is the last sample of ``st``, where the navigator's state is.
+        """
         t_s = float(st.t_s[at])
         t_before = self._t_closed
         self._t_closed = t_s

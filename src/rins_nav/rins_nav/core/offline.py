@@ -54,8 +54,8 @@ from rins_nav.core.stream import (
 from rins_nav.core.stream import output_indices as stream_output_indices
 from rins_sim.errors import ConfigError
 from rins_sim.world import earth, frames
-from rins_sim.world.scenario import SECTIONS, Scenario
 from rins_sim.world.imu_model import draw_unit
+from rins_sim.world.scenario import SECTIONS, Scenario
 from rins_sim.world.simulate import EncoderStream, ImuStream, World
 
 FloatArray = NDArray[np.float64]

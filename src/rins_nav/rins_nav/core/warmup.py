@@ -1,7 +1,8 @@
 """Compile every numba kernel of rins once, ahead of any run, into numba's on-disk cache.
 
 The kernels (``@njit(cache=True)`` in :mod:`rins_nav.core.mechanization`,
-:mod:`rins_sim.world.imu_model` and :mod:`rins_nav.core.kalman`) are compiled on their first call and cached in the
+:mod:`rins_sim.world.imu_model` and :mod:`rins_nav.core.kalman`) are compiled on their first
+call and cached in the
 ``__pycache__`` folder beside their module. On a fresh clone nothing is cached: the first
 ``rins run`` used to start four processes (two navigators, two IMU simulators) that each
 compiled the same kernels at once on a two-core machine, taking tens of seconds while the

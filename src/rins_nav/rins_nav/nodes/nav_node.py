@@ -38,9 +38,6 @@ from rins_msgs.msg import EncoderReading, FilterState, NavError, NavState
 from rins_nav.core.mechanization import Navigator
 from rins_nav.core.stream import REJECT_KINDS, Rows, StreamConfig, StreamNavigator
 from rins_nav.nodes.std_outputs import StdMessages, StdOutputs
-
-FIX_INPUT_TOPIC = "gnss/fix"
-"""Position fixes for the filter (``sensor_msgs/NavSatFix``; ``nav.fix_source: topic``)."""
 from rins_sim.errors import ConfigError
 from rins_sim.ros import convert as rc
 from rins_sim.ros import node as ros_node
@@ -51,6 +48,9 @@ from rins_sim.world import frames
 from rins_sim.world.imu_model import NoiseModel
 
 __all__ = ["REJECT_KINDS", "NavNode", "main"]
+
+FIX_INPUT_TOPIC = "gnss/fix"
+"""Position fixes for the filter (``sensor_msgs/NavSatFix``; ``nav.fix_source: topic``)."""
 
 BATCH_S = 0.001
 """Shortest interval between two integrations [s] (wall clock); samples that arrive in

@@ -15,6 +15,8 @@ Writes into ``--out`` (default ``runs/report``)::
     schemes.{png,csv,md}                 rotation schemes side by side on the preset
     report.json                          settings, timings, the trade-off numbers
     long_endurance.{png,csv,md}          with --long: the ship for hours (rins_nav.report.long)
+    filter.{png,md}                      the navigation filter: alignment, self-calibration,
+                                         consistency (rins_nav.report.filter)
 
 ``--quick`` shortens every run to 60 s (six revolutions) and thins the sweep, for tests.
 ``--long`` adds the long-endurance section (``--long-hours``, default 6 h: the section's runs
@@ -36,6 +38,7 @@ from typing import Any
 import numpy as np
 
 from rins_nav.report import cases, effects, figures, html, long, paper_tables, tables
+from rins_nav.report import filter as filter_section
 from rins_nav.verbs import paths
 from rins_nav.verbs.progress import Progress
 from rins_sim.errors import ConfigError
@@ -290,6 +293,7 @@ def make_report(out: Path, quick: bool = False, config_dir: Path | None = None,
     total = len(plan.jobs) + n_fig + 1
     if long_hours is not None:
         total += len(long.plan(config_dir, long_hours))
+    total += filter_section.plan(quick)
     bar = Progress("rins report", show_after_s=0.0, enabled=progress)
     done = itertools.count(1)
 
@@ -360,6 +364,7 @@ def make_report(out: Path, quick: bool = False, config_dir: Path | None = None,
 
     long_sec = None if long_hours is None else long.run_section(config_dir, out, long_hours,
                                                                 step)
+    filter_sec = filter_section.run_section(config_dir, out, latitude_deg, quick, step)
 
     wall = time.perf_counter() - t0
     summary: dict[str, Any] = {
@@ -374,6 +379,9 @@ def make_report(out: Path, quick: bool = False, config_dir: Path | None = None,
                           for key, stem in TABLE_FILES.items()},
         "index": str(out / "index.html"),
     }
+    summary["filter"] = {k: filter_sec[k] for k in ("alignment", "self_calibration",
+                                                     "consistency", "wall_s")}
+    summary["figures"].append("filter.png")
     if long_sec is not None:
         summary["long_endurance"] = {"hours": long_sec["hours"], "wall_s": long_sec["wall_s"],
                                      "records": long_sec["records"]}
@@ -381,7 +389,8 @@ def make_report(out: Path, quick: bool = False, config_dir: Path | None = None,
     page = html.render(summary=summary, rows=rows, figs=figs, table_files=TABLE_FILES,
                        earth_label=earth_label, sweep_md=sweep_md, schemes=scheme_recs,
                        rule_text=effects.RULE_TEXT,
-                       long_html="" if long_sec is None else long_sec["html"])
+                       long_html="" if long_sec is None else long_sec["html"],
+                       filter_html=filter_sec["html"])
     (out / "index.html").write_text(page, encoding="utf-8")
     (out / "report.json").write_text(json.dumps(summary, indent=2, default=float) + "\n",
                                      encoding="utf-8")

@@ -297,3 +297,44 @@ def long_figure(series: Mapping[str, Sequence[tuple[str, FloatArray, FloatArray]
     fig.tight_layout(rect=(0, 0, 1, 0.93))
     _save(fig, path)
     return path
+
+
+_BIAS_LABELS = ("gyro x", "gyro y", "gyro z", "accel x", "accel y", "accel z")
+
+
+def filter_figure(series: Mapping[str, tuple[FloatArray, FloatArray, FloatArray]],
+                  consistency: Mapping[str, object], path: Path) -> Path:
+    """The filter section: bias sigmas over time (CINS against RINS) and the NEES band.
+
+    Parameters
+    ----------
+    series : mapping
+        Scheme label -> ``(t [s], sigma / initial sigma, shape (m, 6), unused)``.
+    consistency : mapping
+        ``t_s``, ``mean_nees``, ``band`` (lo, hi) and ``runs`` of the NEES check.
+    path : Path
+    """
+    fig, axes = plt.subplots(1, 2, figsize=(11.0, 4.4), dpi=DPI)
+    cmap = plt.get_cmap("tab10")
+    styles = ("--", "-")
+    for s, (label, (t, ratio, _)) in enumerate(series.items()):
+        for i in range(ratio.shape[1]):
+            axes[0].semilogy(t, ratio[:, i], ls=styles[s % 2], color=cmap(i), lw=1.0,
+                             label=f"{_BIAS_LABELS[i]}, {label}")
+    axes[0].set_xlabel("time [s]")
+    axes[0].set_ylabel("bias sigma / initial sigma")
+    axes[0].set_title("Self-calibration on a stationary base (dashed: CINS)", fontsize=9)
+    axes[0].grid(True, which="both", alpha=0.3)
+    axes[0].legend(fontsize=6, ncol=2)
+    t = np.asarray(consistency["t_s"])
+    mean = np.asarray(consistency["mean_nees"])
+    lo, hi = consistency["band"]  # type: ignore[misc]
+    axes[1].plot(t, mean, color="k", lw=1.0, label="mean NEES (15 states)")
+    axes[1].axhspan(lo, hi, color="tab:green", alpha=0.2, label="chi-square 95 % band")
+    axes[1].set_xlabel("time [s]")
+    axes[1].set_title(f"Consistency over {consistency['runs']} runs", fontsize=9)
+    axes[1].grid(True, alpha=0.3)
+    axes[1].legend(fontsize=7)
+    fig.tight_layout()
+    _save(fig, path)
+    return path

@@ -151,7 +151,8 @@ def _md_table_to_html(md: str) -> str:
 def render(*, summary: Mapping[str, Any], rows: Mapping[tuple[str, str], Sequence[EffectRow]],
            figs: Sequence[Mapping[str, str]], table_files: Mapping[tuple[str, str], str],
            earth_label: Mapping[str, str], sweep_md: str,
-           schemes: Sequence[Mapping[str, Any]], rule_text: str, long_html: str = "") -> str:
+           schemes: Sequence[Mapping[str, Any]], rule_text: str, long_html: str = "",
+           filter_html: str = "") -> str:
     """The whole page.
 
     Parameters
@@ -174,6 +175,8 @@ def render(*, summary: Mapping[str, Any], rows: Mapping[tuple[str, str], Sequenc
         The classification rules.
     long_html : str
         The long-endurance section (:mod:`rins_nav.report.long`), or "" for none.
+    filter_html : str
+        The filter section (:mod:`rins_nav.report.filter`), or "" for none.
     """
     fit = summary["sweep"]
     dur = summary["duration_s"]
@@ -204,6 +207,7 @@ def render(*, summary: Mapping[str, Any], rows: Mapping[tuple[str, str], Sequenc
         '<a href="#tables">Effect tables</a><a href="#earth">Earth rotation on</a>'
         '<a href="#sweep">Table-rate sweep</a><a href="#schemes">Rotation schemes</a>'
         + ('<a href="#long">Long endurance</a>' if long_html else "")
+        + ('<a href="#filter">Filter</a>' if filter_html else "")
         + '<a href="#rules">Rules</a></nav>',
         '<h2 id="overview">Overview: the paper\'s Tables 4-6 against rins</h2>',
         "<p>Each error class is injected alone into a stationary, level, north-pointing IMU "
@@ -286,6 +290,8 @@ def render(*, summary: Mapping[str, Any], rows: Mapping[tuple[str, str], Sequenc
     parts.append("</table>")
     if long_html:
         parts.append(long_html)
+    if filter_html:
+        parts.append(filter_html)
     parts += [
         '<h2 id="rules">Classification rules and growth fit</h2>',
         f"<p class='note'>{esc(rule_text)}</p>",

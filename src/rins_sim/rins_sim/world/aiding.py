@@ -32,8 +32,11 @@ _VEL_STREAM = 0x766C  # "vl"
 
 
 def seed_key(seed: int, run: int = -1) -> tuple[int, ...]:
-    """Seed key of a run's aiding noise: ``(seed,)`` alone, ``(seed, run)`` in a campaign
-    (``imu.run >= 0``), so every run of a campaign has its own realization."""
+    """Seed key of a run's aiding noise.
+
+    ``(seed,)`` alone, ``(seed, run)`` in a campaign (``imu.run >= 0``), so every run of a
+    campaign has its own realization.
+    """
     return (int(seed),) if run < 0 else (int(seed), 0x7275, int(run))
 
 

@@ -169,3 +169,48 @@ def test_bad_scenario_is_refused_before_anything_starts(tmp_path):
                           capture_output=True, text=True, env=child_env(), cwd=REPO_ROOT,
                           timeout=60)
     assert proc.returncode == 2 and "turntable.rate_dps: -5.0 is out of range" in proc.stderr
+
+
+def test_live_filter_equals_rins_sim(ros_node, spawn, tmp_path):
+    """The filter live (coarse alignment, zero-velocity updates, simulated 1 Hz fixes): the
+    errors over DDS equal ``rins sim``'s, ``nav/filter`` carries the covariance, and
+    ``nav/fix`` and ``nav/odometry`` have it in their covariance fields."""
+    from nav_msgs.msg import Odometry
+    from sensor_msgs.msg import NavSatFix
+
+    from rins_msgs.msg import FilterState
+
+    listener = Listener(ros_node)
+    got: dict[str, list] = {"filter": [], "fix": [], "odom": []}
+    ros_node.create_subscription(FilterState, "/rins/nav/filter",
+                                 lambda m: got["filter"].append(m), output_qos())
+    ros_node.create_subscription(NavSatFix, "/rins/nav/fix", lambda m: got["fix"].append(m),
+                                 output_qos())
+    ros_node.create_subscription(Odometry, "/rins/nav/odometry",
+                                 lambda m: got["odom"].append(m), output_qos())
+    sets = ["nav.filter=ekf", "nav.fix_rate_hz=1.0", "nav.align_s=5.0", "nav.zupt=align",
+            "nav.fine_align_s=5.0"]
+    args = ["--params", str(DEFAULT), "--duration", "20", "--rate", "10", "--quiet"]
+    for s in sets:
+        args += ["--set", s]
+    proc = _start(spawn, args, tmp_path)
+    out = _finish(proc, ros_node, 150.0)
+    assert proc.returncode == 0, out
+    overrides = [*sets, "shared.duration_s=20.0"]
+    for mode in ("cins", "rins"):
+        sc = stack_scenario(load_scenario(DEFAULT, overrides), mode, DEFAULT, overrides)
+        off = run_offline(sc)
+        rows = len({*off.k.tolist(), sc.n_imu_samples})
+        spin_until(ros_node, lambda m=mode, r=rows: len(listener.errors[m]) == r, 10.0,
+                   what=lambda m=mode: f"{len(listener.errors[m])} error rows of {m}")
+        assert compare_rows(listener.errors[mode], off) <= 1e-9
+    n = len(off.k)  # the rins stack's rows
+    spin_until(ros_node, lambda: min(len(v) for v in got.values()) >= n, 10.0,
+               what=lambda: str({k: len(v) for k, v in got.items()}))
+    last = got["filter"][-1]
+    assert last.n_states == 15 and len(last.sigma) == 15 and len(last.sensor_errors) == 6
+    fix = got["fix"][-1]
+    assert fix.position_covariance_type == NavSatFix.COVARIANCE_TYPE_KNOWN
+    sig_n = last.sigma[6]
+    assert fix.position_covariance[4] == pytest.approx(sig_n ** 2, rel=1e-9)  # north = ENU y
+    assert got["odom"][-1].pose.covariance[0] > 0.0

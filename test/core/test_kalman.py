@@ -249,3 +249,47 @@ def test_message_by_message_with_the_filter_equals_rins_sim(case, fix_source):
         assert p.tobytes() == ref.errors.position_m[j].tobytes(), k
         assert a.tobytes() == ref.errors.attitude_rad[j].tobytes(), k
         assert c.tobytes() == ref.filter_cov[j].tobytes(), k
+
+
+def test_late_fixes_are_used_against_the_solution_at_their_stamps():
+    """Fixes from a receiver with 0.3 s of latency arrive after their epoch: each is used at
+    the next epoch, compared with the solution at its own stamp. At 10 m/s a fix compared
+    with the current solution would be 10 m off; the run stays at the fixes' accuracy."""
+    from rins_nav.core.stream import StreamConfig, StreamNavigator
+    from rins_sim.world.grid import SampleGrid
+    from rins_testing.fuzz_stream import sim_messages
+
+    items = ["shared.duration_s=10.0", "imu.rate_hz=100.0", "turntable.encoder_rate_hz=100.0",
+             "nav.output_rate_hz=1.0", "nav.fix_rate_hz=1.0", "nav.fix_sigma_m=0.5",
+             "nav.filter_position_sigma_m=5.0", "shared.trajectory=straight_and_turn",
+             "shared.straight_s=100.0", "shared.speed_mps=10.0", "imu.seed=3"]
+    sc_sim = scenario(*items)
+    world = World.from_scenario(sc_sim)
+    source = StreamConfig.from_scenario(sc_sim, world).aiding.fix
+    sc = scenario(*items, "nav.fix_source=topic")
+    msgs, _ = sim_messages(sc)
+    g = SampleGrid(sc.world.epoch_s, sc.imu.rate_hz)
+
+    def run(delay_s: float):
+        fixes = [("fix", g.stamp_ns(100 * e) + int(delay_s * 1e9), (g.stamp_ns(100 * e),
+                  *source(e, float(e)))) for e in range(1, 11)]
+        order = {"fix": 0, "truth": 1, "imu": 2, "enc": 3}
+        core = StreamNavigator(StreamConfig.from_scenario(sc, world))
+        for kind, _, p in sorted(msgs + fixes, key=lambda m: (m[1], order[m[0]])):
+            if kind == "imu":
+                core.push_imu(_, p[0], p[1])
+            elif kind == "enc":
+                core.push_encoder(_, p[0], p[1])
+            elif kind == "fix":
+                core.push_fix(*p)
+            else:
+                core.push_truth(_, *p)
+            core.poll(0)
+        rows = list(core.take_errors())
+        return core.filter.summary.fix, rows[-1].errors.position_m[-1]
+
+    n_on, pos_on = run(0.0)
+    n_late, pos_late = run(0.3)
+    assert n_on == 10 and n_late == 9  # the last fix arrives after the run
+    assert np.linalg.norm(pos_on) < 1.5 and np.linalg.norm(pos_late) < 1.5, (pos_on, pos_late)
+    assert np.linalg.norm(pos_late - pos_on) < 1.0

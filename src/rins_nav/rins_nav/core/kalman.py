@@ -61,6 +61,7 @@ updates for ``nav.fine_align_s`` when ``nav.zupt: align``).
 from __future__ import annotations
 
 import math
+from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
@@ -84,6 +85,8 @@ STATE_NAMES: tuple[str, ...] = (
 )
 """Names of the error states (the first ``n_states`` apply)."""
 STATE_SETS = (15, 21)
+TRACK_KEEP = 64
+"""Covariance-step ends remembered for late fixes (6.4 s at 10 Hz)."""
 PSI, DV, DR, BG, BA, KG, KA = (slice(3 * i, 3 * i + 3) for i in range(7))
 
 
@@ -206,7 +209,9 @@ class Aiding:
     Attributes
     ----------
     fix : callable or None
-        ``fix(e, t_rel_s) -> (lat_rad, lon_rad, h_m)`` or None.
+        ``fix(e, t_rel_s) -> (lat_rad, lon_rad, h_m)`` (taken at ``t_rel_s``) or
+        ``(lat_rad, lon_rad, h_m, t_fix_s)`` (taken earlier, at ``t_fix_s``: a fix that
+        arrived late), or None.
     velocity : callable or None
         ``velocity(e, t_rel_s) -> v_b`` [m/s], shape (3,), or None.
     """
@@ -395,6 +400,8 @@ class ErrorStateFilter:
         self.summary = FilterSummary()
         self._fixed_idx = [5, 8] if cfg.vertical_fixed else []
         self._q_diag = np.ascontiguousarray(np.repeat(cfg.q_psd, 3)[:n])
+        # the solution at the recent step ends, for fixes that arrive after their epoch
+        self._track: deque[tuple[float, float, float, float]] = deque(maxlen=TRACK_KEEP)
         self._zero_fixed()
 
     @property
@@ -499,6 +506,8 @@ class ErrorStateFilter:
                 self._finish_alignment(nav, st, t_s)
             return
         self._propagate(st, at, t_s - t_before)
+        self._track.append((t_s, float(st.lat_rad[at]), float(st.lon_rad[at]),
+                            float(st.h_m[at])))
         if epoch:
             self._update(nav, st, e, t_s)
 
@@ -549,6 +558,13 @@ class ErrorStateFilter:
             self.P[i, :] = 0.0
             self.P[:, i] = 0.0
 
+    def _position_at(self, t_s: float) -> tuple[float, float, float]:
+        """The solution's position at ``t_s`` [s], linear between the recent step ends."""
+        tr = np.array(self._track)
+        if tr.shape[0] == 0:
+            raise ValueError("no solution recorded yet")
+        return tuple(float(np.interp(t_s, tr[:, 0], tr[:, i])) for i in (1, 2, 3))
+
     def _update(self, nav: Navigator, st: NavStates, e: int, t_s: float) -> None:
         cfg = self.cfg
         s = self.summary
@@ -572,6 +588,10 @@ class ErrorStateFilter:
             fix = self.aiding.fix(e, t_s)
             if fix is not None:
                 lat, lon, hh = nav.position
+                if len(fix) > 3 and abs(t_s - fix[3]) > 1e-6:
+                    # a late fix: against the solution at its own stamp (the position error
+                    # changes little over the delay)
+                    lat, lon, hh = self._position_at(fix[3])
                 dr = earth.ned_offset_m(fix[0], fix[1], fix[2], lat, lon, hh)
                 h = np.zeros((3, self.n))
                 h[:, DR] = np.eye(3)

@@ -671,8 +671,9 @@ class StreamNavigator:
         """Take one position fix (``sensor_msgs/NavSatFix``) for the filter.
 
         The filter uses, at each epoch whose fixes are due, the newest fix stamped within
-        the epoch's interval ``(t_e - 1 / filter_rate_hz, t_e]``; a fix that arrives after
-        its epoch was processed is not used.
+        the last fix interval (``1 / fix_rate_hz``, and not yet used); a fix that arrives
+        after its epoch was processed (a receiver's latency) is used at the next epoch,
+        against the solution at its own stamp. Fixes older than that are dropped.
         """
         if not _finite((lat_rad, lon_rad, h_m)):
             return self._reject("non_finite", f"fix stamped {stamp_ns} ns")
@@ -685,14 +686,15 @@ class StreamNavigator:
         self._fixes.append((t, float(lat_rad), float(lon_rad), float(h_m)))
         return None
 
-    def _fix_from_topic(self, e: int, t_s: float) -> tuple[float, float, float] | None:
-        period = self.cfg.filter.update_period_s if self.cfg.filter else 1.0
+    def _fix_from_topic(self, e: int, t_s: float) -> tuple[float, float, float, float] | None:
+        f = self.cfg.filter
+        period = f.update_period_s * max(f.fix_every, 1) if f is not None else 1.0
         best = None
         while self._fixes and self._fixes[0][0] <= t_s + 1e-9:
             fx = self._fixes.popleft()
-            if fx[0] > t_s - period + 1e-9:
+            if fx[0] > t_s - period - 1e-9:
                 best = fx
-        return None if best is None else best[1:]
+        return None if best is None else (best[1], best[2], best[3], best[0])
 
     # -- input: encoder --------------------------------------------------------------------
     def push_encoder(self, stamp_ns: int, angles_rad: Sequence[float],

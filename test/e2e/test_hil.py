@@ -184,3 +184,66 @@ def test_nav_node_alone_on_a_foreign_driver(ros_node, spawn, tmp_path):
         assert dp <= POSITION_BOUND * scale + 0.05, (t, dp, scale)
         da = np.max(np.abs(got.attitude_rad[i] - ref.errors.attitude_rad[j]))
         assert da <= ATTITUDE_BOUND, (t, da)
+
+
+FILTER_SETTINGS = """\
+    filter: ekf
+    fix_rate_hz: 1.0
+    fix_sigma_m: 1.0
+    fix_source: topic
+    filter_noise: parameters
+    filter_gyro_bias_sigma_dph: 40.0
+    filter_accel_bias_sigma_mps2: 0.04
+    filter_position_sigma_m: 1.0
+"""
+
+
+def test_nav_node_filter_on_a_foreign_drivers_gnss_fixes(ros_node, spawn, tmp_path):
+    """The filter on hardware topics: the driver also publishes ``sensor_msgs/NavSatFix`` on
+    ``gnss/fix`` at 1 Hz (1 m noise); the node uses every fix (its /diagnostics say so),
+    publishes ``nav/filter``, and its position error stays at the fixes' accuracy while the
+    same node without fixes drifts away."""
+    from diagnostic_msgs.msg import DiagnosticArray
+
+    from rins_msgs.msg import FilterState
+
+    path = tmp_path / "hil_filter.yaml"
+    path.write_text(SCENARIO + FILTER_SETTINGS, encoding="utf-8")
+    sc = load_scenario(path)
+    states: dict[int, NavState] = {}
+    filt: list = []
+    diag: dict[str, dict[str, str]] = {}
+    ros_node.create_subscription(NavState, "/hilf/nav/state",
+                                 lambda m: states.__setitem__(rc.from_time(m.header.stamp), m),
+                                 output_qos())
+    ros_node.create_subscription(FilterState, "/hilf/nav/filter", filt.append, output_qos())
+    ros_node.create_subscription(
+        DiagnosticArray, DIAGNOSTICS_TOPIC,
+        lambda arr: diag.update({s.name: diagnostic_values(s) for s in arr.status}), 100)
+    env = child_env()
+    nav = spawn([NAV_NODE, "--ros-args", "-r", "__ns:=/hilf", "--params-file", str(path)],
+                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env,
+                cwd=REPO_ROOT)
+    peer = spawn([sys.executable, "-m", "rins_testing.hil_peer", "--params", str(path),
+                  "--ns", "/hilf", "--fix-rate", "1.0"], stdout=subprocess.PIPE,
+                 stderr=subprocess.STDOUT, text=True, env=env, cwd=REPO_ROOT)
+    hil = streams(sc, fix_rate_hz=1.0)
+    n_fix = hil.fix_ns.shape[0]
+    try:
+        spin_until(ros_node, lambda: peer.poll() is not None, 240.0, what="the driver")
+        assert peer.returncode == 0, peer.stdout.read()
+        spin_until(ros_node, lambda: int(diag.get("/hilf/nav", {}).get("filter_fixes", -1))
+                   >= n_fix - 1, 60.0, what=lambda: str(diag.get("/hilf/nav")))
+    finally:
+        nav.terminate()
+        nav_out = nav.communicate(timeout=30)[0]
+    assert nav.returncode == 0, nav_out
+    assert filt and filt[-1].n_states == 15
+    errs = _errors_of([(s, *rc.nav_state_from_msg(m)[1:]) for s, m in sorted(states.items())],
+                      hil.world, int(round(sc.world.epoch_s * 1e9)))
+    horiz = np.linalg.norm(errs.position_m[:, :2], axis=1)
+    assert horiz[-1] < 3.0, horiz[-1]  # at the fixes' accuracy (1 m per axis)
+    free_path = tmp_path / "free.yaml"
+    free_path.write_text(SCENARIO, encoding="utf-8")
+    free = np.linalg.norm(_grid_reference(free_path).final.position_m[0, :2])
+    assert horiz[-1] < 0.5 * free, (horiz[-1], free)

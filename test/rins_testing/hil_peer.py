@@ -16,6 +16,7 @@ and exits when every message is acknowledged.
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 import time
 from dataclasses import dataclass
@@ -45,10 +46,15 @@ class HilStreams:
     axis_units: np.ndarray
     t_imu_rel_s: np.ndarray
     world: object
+    fix_ns: np.ndarray
+    fix_lat_lon_h: np.ndarray
 
 
-def streams(scenario, seed: int = 3) -> HilStreams:
-    """Jittered, thinned sensor streams of a scenario's world (see the module docstring)."""
+def streams(scenario, seed: int = 3, fix_rate_hz: float = 0.0, fix_sigma_m: float = 1.0
+            ) -> HilStreams:
+    """Jittered, thinned sensor streams of a scenario's world (see the module docstring);
+    with ``fix_rate_hz``, GNSS-like position fixes on whole multiples of ``1 / fix_rate_hz``
+    (truth plus white noise of ``fix_sigma_m`` on north, east and down)."""
     from rins_sim.world.simulate import World
 
     sc = scenario
@@ -77,8 +83,20 @@ def streams(scenario, seed: int = 3) -> HilStreams:
     def to_ns(t: np.ndarray) -> np.ndarray:
         return epoch_ns + np.rint(t * 1e9).astype(np.int64)
 
+    t_fix = (np.arange(1, int(sc.world.duration_s * fix_rate_hz) + 1) / fix_rate_hz
+             if fix_rate_hz > 0.0 else np.zeros(0))
+    fixes = np.zeros((t_fix.shape[0], 3))
+    if t_fix.shape[0]:
+        from rins_sim.world import earth
+
+        tf = world.truth(t_fix)
+        noise = fix_sigma_m * rng.standard_normal((t_fix.shape[0], 3))
+        r_n, r_e = earth.radii(tf.lat_rad)
+        fixes[:, 0] = tf.lat_rad + noise[:, 0] / (r_n + tf.h_m)
+        fixes[:, 1] = tf.lon_rad + noise[:, 1] / ((r_e + tf.h_m) * np.cos(tf.lat_rad))
+        fixes[:, 2] = tf.h_m - noise[:, 2]
     return HilStreams(to_ns(t_imu), omega, f, to_ns(t_enc), ang, rat,
-                      world.table.axis_units, t_imu, world)
+                      world.table.axis_units, t_imu, world, to_ns(t_fix), fixes)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -86,7 +104,7 @@ def main(argv: list[str] | None = None) -> int:
     import rclpy
     from rclpy.duration import Duration
     from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
-    from sensor_msgs.msg import Imu
+    from sensor_msgs.msg import Imu, NavSatFix, NavSatStatus
 
     from rins_msgs.msg import EncoderAxis, EncoderReading
     from rins_sim.world.scenario import load_scenario
@@ -95,17 +113,20 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--params", required=True)
     parser.add_argument("--ns", default="/hil")
     parser.add_argument("--timeout", type=float, default=120.0)
+    parser.add_argument("--fix-rate", type=float, default=0.0, help="GNSS fixes [Hz]")
     args = parser.parse_args(argv)
-    s = streams(load_scenario(args.params))
+    s = streams(load_scenario(args.params), fix_rate_hz=args.fix_rate)
     rclpy.init()
     node = rclpy.create_node("hw_driver", namespace=args.ns)
     qos = QoSProfile(history=HistoryPolicy.KEEP_ALL, depth=1,
                      reliability=ReliabilityPolicy.RELIABLE)
     pub_imu = node.create_publisher(Imu, "imu/data", qos)
     pub_enc = node.create_publisher(EncoderReading, "encoder", qos)
+    pub_fix = node.create_publisher(NavSatFix, "gnss/fix", qos)
     deadline = time.monotonic() + args.timeout
     try:
-        while (pub_imu.get_subscription_count() < 1 or pub_enc.get_subscription_count() < 1):
+        while (pub_imu.get_subscription_count() < 1 or pub_enc.get_subscription_count() < 1
+               or (args.fix_rate > 0.0 and pub_fix.get_subscription_count() < 1)):
             if time.monotonic() > deadline:
                 print("TIMEOUT waiting for the navigation node", flush=True)
                 return 1
@@ -129,12 +150,29 @@ def main(argv: list[str] | None = None) -> int:
                 a.angle, a.rate = float(ang), float(rat)
             pub_enc.publish(enc)
 
+        fix = NavSatFix()
+        fix.header.frame_id = "gnss"
+        fix.status.status = NavSatStatus.STATUS_FIX
+        fix.position_covariance_type = NavSatFix.COVARIANCE_TYPE_DIAGONAL_KNOWN
+
+        def publish_fix(j: int) -> None:
+            sec, nsec = divmod(int(s.fix_ns[j]), 1_000_000_000)
+            fix.header.stamp.sec, fix.header.stamp.nanosec = sec, nsec
+            lat, lon, h = s.fix_lat_lon_h[j]
+            fix.latitude, fix.longitude, fix.altitude = (math.degrees(lat), math.degrees(lon),
+                                                         float(h))
+            pub_fix.publish(fix)
+
         ie = 0
+        jf = 0
         for i in range(s.imu_ns.shape[0]):
             # encoder readings up to this IMU stamp first, as a driver stream would interleave
             while ie < s.enc_ns.shape[0] and s.enc_ns[ie] <= s.imu_ns[i]:
                 publish_encoder(ie)
                 ie += 1
+            while jf < s.fix_ns.shape[0] and s.fix_ns[jf] <= s.imu_ns[i]:
+                publish_fix(jf)
+                jf += 1
             sec, nsec = divmod(int(s.imu_ns[i]), 1_000_000_000)
             imu.header.stamp.sec, imu.header.stamp.nanosec = sec, nsec
             w, f = s.omega_is_s[i], s.f_s[i]
@@ -146,7 +184,7 @@ def main(argv: list[str] | None = None) -> int:
         for j in range(ie, s.enc_ns.shape[0]):
             publish_encoder(j)
         ie = s.enc_ns.shape[0]
-        for p in (pub_imu, pub_enc):
+        for p in (pub_imu, pub_enc, pub_fix):
             p.wait_for_all_acked(Duration(seconds=max(1.0, deadline - time.monotonic())))
         print(f"DONE {s.imu_ns.shape[0]} {ie}", flush=True)
     finally:

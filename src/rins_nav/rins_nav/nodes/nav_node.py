@@ -346,6 +346,11 @@ class NavNode(Node):
         vals.update({f"gave_up_{k}": v for k, v in c.gave_up.items()})
         if not self.core.grid:
             vals.update({f"missing_{k}": v for k, v in c.gaps.items()})
+        if self.core.filter is not None:
+            fs = self.core.filter.summary
+            vals.update({"filter_epochs": fs.epochs, "filter_fixes": fs.fix,
+                         "filter_zupt": fs.zupt, "filter_velocity": fs.velocity,
+                         "filter_aligning": self.core.filter.aligning})
         return vals
 
 

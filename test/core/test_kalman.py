@@ -293,3 +293,58 @@ def test_late_fixes_are_used_against_the_solution_at_their_stamps():
     assert n_on == 10 and n_late == 9  # the last fix arrives after the run
     assert np.linalg.norm(pos_on) < 1.5 and np.linalg.norm(pos_late) < 1.5, (pos_on, pos_late)
     assert np.linalg.norm(pos_late - pos_on) < 1.0
+
+
+# -- more states, outages, body velocity ---------------------------------------------------
+
+def _final(*items: str):
+    r = run_offline(scenario(*items), open_loop=False)
+    return r, r.filter_final
+
+
+def test_reversal_separates_the_axis_scale_factor_from_the_axis_bias():
+    """21 states, stationary base: turning one way at a constant rate, k_x * rate is a bias
+    along x and the two stay inseparable; reversing every revolution separates them."""
+    base = ("shared.duration_s=600.0", "imu.rate_hz=100.0", "turntable.encoder_rate_hz=100.0",
+            "nav.filter_states=21", "nav.zupt=always", "nav.zupt_sigma_mps=0.001",
+            "nav.fix_rate_hz=1.0", "nav.fix_sigma_m=1.0", "nav.output_rate_hz=1.0",
+            "imu.gyro_misalignment_ppm=[0.0, 0.0, 0.0, 0.0, 0.0, 0.0]",
+            "imu.accel_misalignment_ppm=[0.0, 0.0, 0.0, 0.0, 0.0, 0.0]",
+            "imu.gyro_scale_factor_ppm=[300.0, -200.0, 250.0]")
+    _, cont = _final(*base)
+    _, rev = _final(*base, "turntable.scheme=reversing")
+    assert cont["sigma"]["kg_x_ppm"] > 0.3 * 300.0  # not separated
+    assert rev["sigma"]["kg_x_ppm"] < 0.05 * 300.0
+    assert abs(rev["estimate"]["kg_x_ppm"] - 300.0) < 4.0 * rev["sigma"]["kg_x_ppm"]
+    assert abs(rev["estimate"]["bg_x_dph"] - 20.0) < 4.0 * rev["sigma"]["bg_x_dph"]
+
+
+def test_fix_outage_shows_the_drift_after_calibration():
+    """Fixes stop between 200 s and 300 s: no update in the outage, the position sigma and
+    error grow inside it, and the fixes bring both back."""
+    r, f = _final("shared.duration_s=400.0", "imu.rate_hz=100.0",
+                  "turntable.encoder_rate_hz=100.0", "nav.fix_rate_hz=1.0",
+                  "nav.fix_sigma_m=1.0", "nav.output_rate_hz=1.0",
+                  "nav.fix_outage_s=[200.0, 300.0]")
+    assert f["updates"]["fix"] == 300
+    sig = np.sqrt(r.filter_cov[:, 6, 6])
+    t = r.t_s
+    at = {x: int(np.nonzero(t == x)[0][0]) for x in (199.0, 300.0, 399.0)}
+    assert sig[at[300.0]] > 5.0 * sig[at[199.0]]
+    assert sig[at[399.0]] < 2.0 * sig[at[199.0]]
+    horiz = np.linalg.norm(r.errors.position_m[:, :2], axis=1)
+    assert horiz[at[300.0]] > horiz[at[199.0]]
+
+
+def test_body_velocity_aiding_bounds_the_velocity_error_of_a_ship():
+    """A DVL-like body velocity at 1 Hz on the moving ship (no fixes): the velocity error
+    stays at its noise level while the free-inertial one grows."""
+    ship = ("shared.duration_s=600.0", "imu.rate_hz=100.0", "turntable.encoder_rate_hz=100.0",
+            "shared.trajectory=marine", "nav.output_rate_hz=1.0",
+            "nav.vertical_channel=fixed")
+    free = run_offline(load_scenario("config/default.yaml", [*CLEAN, *ship]), open_loop=False)
+    r, f = _final(*ship, "nav.velocity_aiding_rate_hz=1.0", "nav.velocity_aiding_sigma_mps=0.05")
+    assert f["updates"]["velocity"] == 600
+    v_free = np.linalg.norm(free.final.velocity_mps[0, :2])
+    v_kf = np.linalg.norm(r.final.velocity_mps[0, :2])
+    assert v_kf < 0.2 < v_free, (v_kf, v_free)

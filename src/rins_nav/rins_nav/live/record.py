@@ -54,6 +54,7 @@ STACK_TOPICS: dict[str, str] = {
     "nav/error": "rins_msgs/msg/NavError",
     "nav/odometry": "nav_msgs/msg/Odometry",
     "nav/fix": "sensor_msgs/msg/NavSatFix",
+    "nav/filter": "rins_msgs/msg/FilterState",
     "joint_states": "sensor_msgs/msg/JointState",
 }
 #: Namespaces of the stacks: a single-stack run in the root, ``rins run``'s two stacks.

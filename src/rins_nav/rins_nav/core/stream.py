@@ -421,6 +421,29 @@ class Counters:
     rows_without_truth: int = 0
 
 
+class _Ring:
+    """The last ``capacity`` int64 values, in a buffer allocated once (constant memory)."""
+
+    def __init__(self, capacity: int) -> None:
+        self._a = np.zeros(capacity, dtype=np.int64)
+        self._n = 0  # values ever added
+
+    def __len__(self) -> int:
+        return min(self._n, self._a.shape[0])
+
+    def extend(self, values: Int64Array) -> None:
+        """Add values (the oldest are overwritten once full)."""
+        v = np.asarray(values, dtype=np.int64)[-self._a.shape[0]:]
+        cap = self._a.shape[0]
+        idx = (self._n + np.arange(v.shape[0])) % cap
+        self._a[idx] = v
+        self._n += int(np.asarray(values).shape[0])
+
+    def values(self) -> Int64Array:
+        """The values kept (in no particular order)."""
+        return self._a[:len(self)].copy()
+
+
 class _Track:
     """Encoder readings accepted so far (times, unwrapped angles, rates), appended in place.
 
@@ -545,12 +568,13 @@ class StreamNavigator:
         self._out_err: list[Rows] = []  # states with their errors, as the truth is known
         self._pending: dict[int, Rows] = {}  # single rows waiting for their truth, in order
         self._truth: dict[int, tuple[Any, ...]] = {}
-        self._truth_seen: set[int] = set()
+        # grid truth samples seen, by k mod the window (fixed memory, however long the run)
+        self._truth_seen = np.full(TRUTH_SEEN_WINDOW, -1, dtype=np.int64)
         self._truth_max = -1
         # waiting policy
         self._blocked_since: int | None = None
         self._blocked_on = ""
-        self.latencies_ns: deque[int] = deque(maxlen=LATENCY_KEEP)
+        self.latencies_ns = _Ring(LATENCY_KEEP)
         self.filter: ErrorStateFilter | None = None
         self._fixes: deque[tuple[float, float, float, float]] = deque(maxlen=FIXES_KEEP)
         if not cfg.rins and self.grid:
@@ -801,17 +825,13 @@ class StreamNavigator:
             if not 0 <= k <= int(self.cfg.n_imu or 0):
                 return self._reject("out_of_range", f"truth {k} is outside "
                                     f"0..{self.cfg.n_imu}")
-            if k in self._truth_seen:
+            if self._truth_seen[k % TRUTH_SEEN_WINDOW] == k:
                 return self._reject("duplicate_stamp", f"truth {k} received twice")
-            if k < self._truth_max - TRUTH_SEEN_WINDOW:
+            if k <= self._truth_max - TRUTH_SEEN_WINDOW:
                 return self._reject("time_backwards", f"truth {k} arrived after truth "
                                     f"{self._truth_max}")
-            self._truth_seen.add(k)
-            if k > self._truth_max:
-                self._truth_max = k
-                if len(self._truth_seen) > 2 * TRUTH_SEEN_WINDOW:
-                    low = k - TRUTH_SEEN_WINDOW
-                    self._truth_seen = {x for x in self._truth_seen if x >= low}
+            self._truth_seen[k % TRUTH_SEEN_WINDOW] = k
+            self._truth_max = max(self._truth_max, k)
             key = k
             if not self._is_row(np.array([k]))[0]:
                 return None  # not an output row
@@ -1057,7 +1077,7 @@ class StreamNavigator:
                                                self.cfg.imu_rate_hz)
         self._last_key = int(keys[-1])
         if now_ns:
-            self.latencies_ns.extend((now_ns - recv[recv > 0]).tolist())
+            self.latencies_ns.extend(now_ns - recv[recv > 0])
         # output rows
         if self.grid:
             pick = np.nonzero(self._is_row(keys))[0]
@@ -1185,7 +1205,7 @@ class StreamNavigator:
         """p50, p99 and max of the per-sample latency (receipt to integration) [ms]."""
         if not self.latencies_ns:
             return (math.nan, math.nan, math.nan)
-        a = np.fromiter(self.latencies_ns, dtype=np.int64, count=len(self.latencies_ns)) / 1e6
+        a = self.latencies_ns.values() / 1e6
         p50, p99 = np.percentile(a, [50.0, 99.0])
         return float(p50), float(p99), float(a.max())
 

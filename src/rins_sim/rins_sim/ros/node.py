@@ -41,7 +41,8 @@ DIAGNOSTICS_PERIOD_S = 1.0
 """Wall-clock period of the diagnostics of every node [s]."""
 
 
-def data_qos(best_effort: bool = False, transient_local: bool = False) -> QoSProfile:
+def data_qos(best_effort: bool = False, transient_local: bool = False,
+             keep_last: int | None = None) -> QoSProfile:
     """QoS of the sample streams (IMU, encoder, truth, navigation outputs): the one place.
 
     Reliable and keep-all: nothing may be dropped, the live run must equal the offline one.
@@ -54,24 +55,34 @@ def data_qos(best_effort: bool = False, transient_local: bool = False) -> QoSPro
         Best-effort reliability instead (to match a driver that publishes with the sensor-
         data profile; a reliable subscription does not match a best-effort publisher).
     transient_local : bool
-        Transient-local durability (late subscribers get the whole history; the navigation
+        Transient-local durability (late subscribers get the history; the navigation
         outputs, and the recorder subscribing to them).
+    keep_last : int, optional
+        Keep the last ``keep_last`` messages instead of all (bounded memory for a
+        long-running publisher with transient-local durability: :func:`output_qos`).
     """
     from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-    return QoSProfile(history=HistoryPolicy.KEEP_ALL, depth=1,
+    return QoSProfile(history=HistoryPolicy.KEEP_ALL if keep_last is None
+                      else HistoryPolicy.KEEP_LAST, depth=1 if keep_last is None else keep_last,
                       reliability=ReliabilityPolicy.BEST_EFFORT if best_effort
                       else ReliabilityPolicy.RELIABLE,
                       durability=DurabilityPolicy.TRANSIENT_LOCAL if transient_local
                       else DurabilityPolicy.VOLATILE)
 
 
-def output_qos() -> QoSProfile:
-    """QoS of the navigation outputs: reliable, keep-all, transient local.
+OUTPUT_HISTORY = 10_000
+"""Rows each navigation output keeps for late or slow subscribers (1000 s at 10 Hz)."""
 
-    Late subscribers (a recorder, a viewer) still get every row.
+
+def output_qos() -> QoSProfile:
+    """QoS of the navigation outputs: reliable, transient local, keep the last rows.
+
+    Late subscribers (a recorder, a viewer) still get the last :data:`OUTPUT_HISTORY` rows,
+    and a node's memory stays bounded however long it runs (keep-all kept every row of
+    the run in the publisher's history).
     """
-    return data_qos(transient_local=True)
+    return data_qos(transient_local=True, keep_last=OUTPUT_HISTORY)
 
 
 def diagnostics_qos() -> QoSProfile:

@@ -152,3 +152,25 @@ def test_progress_bar_appears_only_for_long_runs():
     off.update(10, 10)
     off.close()
     assert quiet.getvalue() == ""
+
+
+def test_open_loop_view_only_where_asked_and_nothing_else_changes(tmp_path):
+    """``rins sim`` leaves the open-loop view out beyond a paper case; every other bit stays."""
+    params = REPO / "config" / "marine.yaml"
+    args = ["--params", str(params), "--duration", "30.0", "--set",
+            "imu.gyro_arw_dpsh=0.3", "--set", "imu.accel_bias_mps2=[0.01, 0.02, 0.03]"]
+    assert sim(*args, "--out", str(tmp_path / "a")) == 0
+    assert sim(*args, "--open-loop", "--out", str(tmp_path / "b")) == 0
+    sa, sb = (json.loads((tmp_path / d / "summary.json").read_text()) for d in "ab")
+    assert sa["open_loop"] is None and sb["open_loop"] is not None
+    assert (tmp_path / "a" / "errors.csv").read_text() == (
+        tmp_path / "b" / "errors.csv").read_text()
+    for key in set(sa) - {"open_loop", "timing_s"}:
+        assert sa[key] == sb[key], key
+    # a paper case keeps it by default, as run_offline computes it
+    paper = PAPER / "gyro_bias_rins.yaml"
+    assert offline.wants_open_loop(load_scenario(paper))
+    assert sim("--params", str(paper), "--duration", "5.0", "--out", str(tmp_path / "c")) == 0
+    sc = json.loads((tmp_path / "c" / "summary.json").read_text())
+    ref = run_offline(load_scenario(paper, ["shared.duration_s=5.0"])).summary()
+    assert sc["open_loop"] == ref["open_loop"] and sc["final"] == ref["final"]

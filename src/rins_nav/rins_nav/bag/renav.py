@@ -194,22 +194,25 @@ class _TrueSamples:
 class _BagSamples:
     """The recorded IMU samples chunk by chunk, with the world's error-free values."""
 
-    def __init__(self, data: StackData, world_stream: ImuStream) -> None:
+    def __init__(self, data: StackData, world_stream: ImuStream | None) -> None:
         self._data = data
-        self._world = world_stream
+        self._world = world_stream  # None: no open-loop view, no error-free values
         self._done = 0
 
     def next(self, m: int) -> _TrueSamples:
         sl = slice(self._done, self._done + m)
         self._done += m
-        true = self._world.next(m)
         d = self._data
+        if self._world is None:
+            return _TrueSamples(d.k[sl], d.omega_is_s[sl], d.omega_is_s[sl], d.f_s[sl],
+                                d.f_s[sl])
+        true = self._world.next(m)
         return _TrueSamples(d.k[sl], d.omega_is_s[sl], true.omega_true_s, d.f_s[sl],
                             true.f_true_s)
 
 
 def renavigate(data: StackData, *, source: str = "", overrides: Sequence[str] = (),
-               chunk: int = offline.CHUNK) -> OfflineResult:
+               chunk: int = offline.CHUNK, open_loop: bool | None = None) -> OfflineResult:
     """Navigate one stack's recorded streams; errors against the recorded truth.
 
     Parameters
@@ -221,6 +224,9 @@ def renavigate(data: StackData, *, source: str = "", overrides: Sequence[str] = 
         Recorded in the result (already applied to ``data.scenario``).
     chunk : int
         IMU samples per navigator call (the result does not depend on it).
+    open_loop : bool, optional
+        Compute the open-loop view; by default as ``rins sim`` does
+        (:func:`rins_nav.core.offline.wants_open_loop`).
 
     Returns
     -------
@@ -249,9 +255,11 @@ def renavigate(data: StackData, *, source: str = "", overrides: Sequence[str] = 
         return (data.truth_C_nb[k], data.truth_v_n[k], data.truth_lat_rad[k],
                 data.truth_lon_rad[k], data.truth_h_m[k])
 
-    return offline.navigate(sc, world, data.n, _BagSamples(data, ImuStream(sc, world)),
-                            encoder, truth_at, scenario_path=source or None,
-                            overrides=tuple(overrides), chunk=chunk)
+    with_ol = offline.wants_open_loop(sc) if open_loop is None else open_loop
+    samples = _BagSamples(data, ImuStream(sc, world) if with_ol else None)
+    return offline.navigate(sc, world, data.n, samples, encoder, truth_at,
+                            scenario_path=source or None, overrides=tuple(overrides),
+                            chunk=chunk, open_loop=with_ol)
 
 
 def check_overrides(overrides: Sequence[str]) -> None:

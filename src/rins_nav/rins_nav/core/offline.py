@@ -302,11 +302,32 @@ def check_offline(scenario: Scenario) -> None:
                           "the scenario's own sections: use 'peers'")
 
 
+def is_paper_case(scenario: Scenario) -> bool:
+    """True for a paper-like setting: stationary body, IMU fixed or turning about one axis.
+
+    Such a run has closed forms (:func:`paper_case`); ``rins sim`` and ``rins replay
+    --offline`` compute the open-loop view beside them by default only there
+    (:func:`wants_open_loop`).
+    """
+    return (scenario.world.trajectory == "stationary"
+            and scenario.turntable.scheme in ("none", "continuous"))
+
+
+def wants_open_loop(scenario: Scenario, asked: bool = False) -> bool:
+    """Whether a verb computes the paper's open-loop view: when asked, or for a paper case.
+
+    The open-loop view is a second propagation over the same samples (about as costly as
+    generating them); elsewhere (moving bodies, indexing tables, long runs) nothing in the
+    summary compares it with a closed form, so it is left out unless asked for.
+    """
+    return asked or is_paper_case(scenario)
+
+
 def paper_case(scenario: Scenario, world: World) -> dict[str, Any] | None:
     """Closed-form setting of a paper case, or None (not stationary / not one constant axis)."""
     sc = scenario
     tt = sc.turntable
-    if sc.world.trajectory != "stationary" or tt.scheme not in ("none", "continuous"):
+    if not is_paper_case(sc):
         return None
     lat = math.radians(sc.world.latitude_deg)
     C_n0 = frames.rot_z(math.radians(sc.world.heading_deg)) @ frames.rot_axis(

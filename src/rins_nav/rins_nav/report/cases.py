@@ -134,20 +134,21 @@ def run_scenario(scenario: Scenario, key: str = "", label: str = "", *,
     key, label : str
         Names of the run.
     with_open_loop : bool
-        Keep the open-loop view (it is always computed; False drops it from the result).
+        Compute the open-loop view (False leaves it out: ``open_loop`` is empty).
 
     Returns
     -------
     Run
     """
     t0 = time.perf_counter()
-    res = run_offline(scenario)
+    res = run_offline(scenario, open_loop=with_open_loop)
     epoch = scenario.world.epoch_s
     errs, ol, cf = res.errors, res.open_loop, res.closed_form
     t = res.t_s - epoch
     if res.k.shape[0] == 0 or res.k[-1] != res.n_imu:  # end on the last sample
         errs = _join(errs, res.final)
-        ol = _join(ol, res.open_loop_final)
+        ol = None if ol is None or res.open_loop_final is None else _join(
+            ol, res.open_loop_final)
         cf = None if cf is None or res.closed_form_final is None else _join(
             cf, res.closed_form_final)
         t = np.append(t, res.final.t_s - epoch)

@@ -2,10 +2,12 @@
 
 ::
 
-    rins sim --params FILE [--set section.name=value ...] [--duration S] --out DIR
+    rins sim --params FILE [--set section.name=value ...] [--duration S] [--open-loop] --out DIR
 
 writes ``DIR/summary.json`` and ``DIR/errors.csv``; the computation is
-:func:`rins_nav.core.offline.run_offline`.
+:func:`rins_nav.core.offline.run_offline`. The paper's open-loop view (``open_loop`` in the
+summary) is computed for a paper case or with ``--open-loop``
+(:func:`rins_nav.core.offline.wants_open_loop`); elsewhere the summary has ``null`` there.
 """
 
 from __future__ import annotations
@@ -14,7 +16,13 @@ import argparse
 
 import numpy as np
 
-from rins_nav.core.offline import ERRORS_FILE, ErrorsCsv, check_offline, run_offline
+from rins_nav.core.offline import (
+    ERRORS_FILE,
+    ErrorsCsv,
+    check_offline,
+    run_offline,
+    wants_open_loop,
+)
 from rins_nav.verbs import paths, scenario_args
 from rins_nav.verbs.progress import Progress
 from rins_sim.world.scenario import load_scenario
@@ -27,6 +35,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     scenario_args.add_scenario_arguments(parser, "turntable.rate_dps=36.0")
     parser.add_argument("--out", required=True, metavar="DIR", type=paths.path_arg,
                         help="output directory for summary.json and errors.csv")
+    parser.add_argument("--open-loop", action="store_true",
+                        help="also compute the paper's open-loop view (computed by default "
+                             "only for a paper case: stationary, IMU fixed or turning about "
+                             "one axis)")
     parser.add_argument("--no-progress", action="store_true",
                         help="do not show the progress bar")
 
@@ -54,6 +66,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         result = run_offline(scenario, scenario_path=str(args.params),
                              overrides=tuple(overrides), progress=bar.update,
+                             open_loop=wants_open_loop(scenario, args.open_loop),
                              keep_rows=False, on_rows=csv.write)
     finally:
         bar.close()

@@ -19,6 +19,7 @@ from rins_sim.world.imu_model import (
     misalignment_matrix,
     scale_factor_matrix,
 )
+from rins_sim.world.scenario import load_scenario
 from rins_sim.world.turntable import make_turntable
 
 D2R = np.pi / 180.0
@@ -253,3 +254,31 @@ def test_simulator_refusals():
         ImuSimulator(truth, ImuErrorModel.from_params(), NoiseModel(), 100.0, "delta")
     with pytest.raises(ValueError, match="rate_hz"):
         ImuSimulator(truth, ImuErrorModel.from_params(), NoiseModel(), 0.0)
+
+
+@pytest.mark.parametrize("overrides", [
+    ["shared.trajectory=marine", "turntable.scheme=indexing", "turntable.positions=16",
+     "turntable.axis=z", "turntable.inner_axis=y", "turntable.rate_dps=90.0",
+     "turntable.dwell_s=0.5", "turntable.max_accel_dps2=400.0", "shared.straight_s=3.0",
+     "shared.turn_rate_dps=30.0"],
+    ["shared.trajectory=marine", "turntable.scheme=two_axis", "turntable.inner_rate_dps=7.0",
+     "turntable.start_angle_deg=-0.0"],
+    ["turntable.scheme=reversing", "turntable.rate_dps=200.0"],
+    ["turntable.scheme=none", "nav.mode=cins"],
+    ["turntable.scheme=indexing", "turntable.positions=8", "turntable.index_axes=1",
+     "turntable.dwell_s=0.3", "turntable.rate_dps=360.0"],
+])
+def test_compiled_sensor_truth_is_the_numpy_reference_bit_for_bit(overrides):
+    """The compiled kinematics (stationary, ship) and table give the numpy code's bits."""
+    from rins_sim.world.simulate import World
+
+    sc = load_scenario(None, ["shared.duration_s=20.0", *overrides])
+    sensor = World.from_scenario(sc).sensor
+    t = np.concatenate([np.linspace(0.0, 20.0, 40001), [0.5, 3.0, 3.5]])
+    fast = sensor._compiled(t)
+    assert fast is not None
+    ref = sensor._components(t)
+    for got, comps in zip(fast, ref, strict=True):
+        want = np.stack([np.broadcast_to(c, t.shape) for c in comps], axis=1)
+        assert np.array_equal(got, want)
+        assert np.array_equal(np.signbit(got), np.signbit(want))

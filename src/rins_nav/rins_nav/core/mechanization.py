@@ -383,6 +383,12 @@ def _table_rate_s(axes: FloatArray, naxes: int, ang: FloatArray, rate: FloatArra
 
 
 @njit(cache=True)
+def _same_bits(a: float, b: float) -> bool:  # pragma: no cover - compiled
+    """``a`` and ``b`` are the same float, sign of zero included (no NaN here)."""
+    return a == b and math.copysign(1.0, a) == math.copysign(1.0, b)
+
+
+@njit(cache=True, nogil=True)
 def _navigate(t: FloatArray, x_w: FloatArray, x_f: FloatArray, ang_in: FloatArray,
               rate_in: FloatArray, axes: FloatArray, naxes: int, flags: NDArray[np.int64],
               omega_ie: float, st: FloatArray, count: NDArray[np.int64],
@@ -441,6 +447,9 @@ def _navigate(t: FloatArray, x_w: FloatArray, x_f: FloatArray, ang_in: FloatArra
     rsel = np.zeros(MAX_AXES)  # the rate of each axis at one instant
     t_step = np.zeros(MAX_AXES)
     edges = np.zeros(MAX_AXES + 2)
+    prev_ang = np.zeros(MAX_AXES)  # table angles and rates of the last ctau and wbs
+    prev_rsel = np.zeros(MAX_AXES)
+    have_prev = False
 
     for i in range(3):
         for j in range(3):
@@ -585,11 +594,23 @@ def _navigate(t: FloatArray, x_w: FloatArray, x_f: FloatArray, ang_in: FloatArra
                             angt[m] = ang0[m] + r_a[m] * tau
                         else:
                             angt[m] = ang0[m] + r_a[m] * t_step[m] + r_b[m] * (tau - t_step[m])
-                    _table_dcm(axes, naxes, angt, tmp, tmp2, ctau)
-                    # omega_bs_s = rate_inner a_inner + rate_outer R_inner^T a_outer
                     for m in range(naxes):
                         rsel[m] = r_a[m] if tau <= t_step[m] else r_b[m]
-                    _table_rate_s(axes, naxes, angt, rsel, tmp, e_o, r1, wbs)
+                    # a table at rest (or any repeated angles and rates) gives the same
+                    # C_bs and table rate: reuse the last ones (same inputs, same bits)
+                    same = have_prev
+                    for m in range(naxes):
+                        if not (_same_bits(angt[m], prev_ang[m])
+                                and _same_bits(rsel[m], prev_rsel[m])):
+                            same = False
+                    if not same:
+                        _table_dcm(axes, naxes, angt, tmp, tmp2, ctau)
+                        # omega_bs_s = rate_inner a_inner + rate_outer R_inner^T a_outer
+                        _table_rate_s(axes, naxes, angt, rsel, tmp, e_o, r1, wbs)
+                        for m in range(naxes):
+                            prev_ang[m] = angt[m]
+                            prev_rsel[m] = rsel[m]
+                        have_prev = True
                     for i in range(3):
                         wtab[i] += w * wbs[i]
                         for j in range(3):

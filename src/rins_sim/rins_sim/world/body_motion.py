@@ -112,6 +112,20 @@ class BodyMotion:
         """Times strictly inside ``(t_a, t_b)`` where the motion's rates may step, sorted."""
         return np.empty(0)
 
+    def kernel_args(self, t_max_s: float) -> tuple[int, FloatArray, FloatArray, FloatArray,
+                                                    FloatArray] | None:
+        """Arguments of the compiled kinematics (:mod:`rins_sim.world.imu_model`), or None.
+
+        ``(kind, parameters, grid starts, grid ends, grid values)`` for the trajectories the
+        compiled path evaluates (the same operations in the same order as
+        :meth:`kinematics`, so the same bits), valid for times up to ``t_max_s``; None for
+        the others, which stay with :meth:`kinematics`.
+        """
+        return None
+
+
+_NO_GRID = (np.empty(0), np.empty(0), np.empty((0, 2, 2, 3)))
+
 
 @dataclass(eq=False)
 class StationaryBody(BodyMotion):
@@ -153,6 +167,11 @@ class StationaryBody(BodyMotion):
         """``omega_ib_b = C_bn omega_ie_n`` and ``f_b = -C_bn g_n``, broadcast to (n, 3)."""
         n = np.atleast_1d(np.asarray(t_s, dtype=float)).shape[0]
         return (np.broadcast_to(self._omega_ib_b, (n, 3)), np.broadcast_to(self._f_b, (n, 3)))
+
+    def kernel_args(self, t_max_s: float) -> tuple[int, FloatArray, FloatArray, FloatArray,
+                                                    FloatArray]:
+        """Kind 0: the constant ``omega_ib_b`` and ``f_b`` (see :meth:`BodyMotion.kernel_args`)."""
+        return (0, np.concatenate([self._omega_ib_b, self._f_b]).astype(float), *_NO_GRID)
 
 
 def euler_dcm_and_rate(roll: FloatArray, droll: FloatArray, pitch: FloatArray,
@@ -471,6 +490,21 @@ class MarineBody(StraightAndTurn):
         lat, lon = self._position(t)
         C, _ = self._attitude(t, seg)
         return BodyState(C_nb=C, v_n=v_n, lat_rad=lat, lon_rad=lon, h_m=self._height(t)[0])
+
+    def kernel_args(self, t_max_s: float) -> tuple[int, FloatArray, FloatArray, FloatArray,
+                                                    FloatArray] | None:
+        """Kind 1: the ship (see :meth:`BodyMotion.kernel_args`); None for a subclass."""
+        if type(self) is not MarineBody:
+            return None
+        self._position(np.array([max(0.0, t_max_s)]))  # the grid reaches t_max_s
+        par = np.array([
+            self.heading0_rad, self.turn_rad, self._yaw_rate, self._period, self.straight_s,
+            self.speed_mps, self.h_m, self.earth_model.omega_ie_rps,
+            self.roll_amp_rad, 2.0 * np.pi / self.roll_period_s,
+            self.pitch_amp_rad, 2.0 * np.pi / self.pitch_period_s,
+            self.yaw_amp_rad, 2.0 * np.pi / self.yaw_period_s,
+            self.heave_amp_m, 2.0 * np.pi / self.heave_period_s], dtype=float)
+        return 1, par, self._ga, self._gb, self._gy
 
     def kinematics(self, t_s: ArrayLike) -> tuple[FloatArray, FloatArray]:
         """``omega_ib_b`` [rad/s] and ``f_b`` [m/s^2] at ``t_s``, shape (n, 3) each."""

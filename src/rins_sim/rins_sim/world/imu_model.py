@@ -55,6 +55,7 @@ Times are seconds since the scenario start unless stated otherwise; stamps are
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -62,6 +63,7 @@ import numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from rins_sim.world import earth
 from rins_sim.world.body_motion import BodyMotion
 from rins_sim.world.turntable import TurntableMotion
 
@@ -327,6 +329,292 @@ class NoiseModel:
         return sigma > 0.0 and tau > 0.0
 
 
+# ---------------------------------------------------------------------------------------------
+# compiled sensor truth: the body kinematics and the table, node by node
+#
+# Each kernel below repeats, for one time, the element-wise numpy operations of
+# BodyMotion.kinematics (stationary, marine), TurntableMotion.to_sensor_components and
+# SensorTruth._gl_mean in the same order, so its results are the same bits (IEEE operations
+# without contraction, and the same libm functions numpy calls for float64 here); the numpy
+# code stays the reference, and what the compiled path does not cover goes through it.
+
+_E2 = earth.WGS84_E2
+_A = earth.WGS84_A_M
+_RN_NUM = earth.WGS84_A_M * (1.0 - earth.WGS84_E2)
+_SOM_K = earth._SOMIGLIANA_K
+_GAMMA_E = earth.GAMMA_EQUATOR_MPS2
+_G_M = earth.WGS84_OMEGA_IE_RPS**2 * earth.WGS84_A_M**2 * earth.WGS84_B_M / earth.WGS84_GM_M3PS2
+_G_C1 = 2.0 / earth.WGS84_A_M
+_G_C2 = 1.0 + earth.WGS84_F + _G_M
+_G_C3 = 2.0 * earth.WGS84_F
+_G_C4 = 3.0 / earth.WGS84_A_M**2
+
+
+@numba.njit(cache=True, inline="always")
+def _search_right(x: FloatArray, v: float) -> int:  # pragma: no cover - compiled
+    """``numpy.searchsorted(x, v, side="right")``: the number of elements <= v."""
+    lo = 0
+    hi = x.shape[0]
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if x[mid] <= v:
+            lo = mid + 1
+        else:
+            hi = mid
+    return lo
+
+
+@numba.njit(cache=True, inline="always")
+def _hermite5_1(ya0: float, ya1: float, ya2: float, yb0: float, yb1: float, yb2: float,
+                a: float, b: float, t: float) -> float:  # pragma: no cover - compiled
+    """``body_motion._hermite5`` for one time."""
+    H = b - a
+    u = (t - a) / H
+    u2 = u * u
+    u3 = u * u * u
+    h0 = 1.0 - 10.0 * u3 + 15.0 * u3 * u - 6.0 * u3 * u2
+    h1 = u - 6.0 * u3 + 8.0 * u3 * u - 3.0 * u3 * u2
+    h2 = 0.5 * u2 - 1.5 * u3 + 1.5 * u3 * u - 0.5 * u3 * u2
+    h3 = 1.0 - h0
+    h4 = -4.0 * u3 + 7.0 * u3 * u - 3.0 * u3 * u2
+    h5 = 0.5 * u3 - u3 * u + 0.5 * u3 * u2
+    return (ya0 * h0 + ya1 * H * h1 + ya2 * H * H * h2
+            + yb0 * h3 + yb1 * H * h4 + yb2 * H * H * h5)
+
+
+@numba.njit(cache=True, inline="always")
+def _marine_node(t: float, bp: FloatArray, ga: FloatArray, gb: FloatArray, gy: FloatArray,
+                 w_b: FloatArray, f_b: FloatArray) -> None:  # pragma: no cover - compiled
+    """``MarineBody.kinematics`` at one time into ``w_b``, ``f_b`` (see ``kernel_args``)."""
+    heading0, turn, yaw_rate, period, straight = bp[0], bp[1], bp[2], bp[3], bp[4]
+    V, h_m, w_ie_mag = bp[5], bp[6], bp[7]
+    # segment and course (StraightAndTurn._locate, _heading)
+    if math.isinf(period):
+        psi = heading0
+        rate = 0.0
+    else:
+        cyc_f = math.floor(t / period)
+        rem = t - cyc_f * period
+        part = 1 if rem >= straight else 0
+        seg = 2 * np.int64(cyc_f) + part
+        cyc = seg // 2
+        t_turn = cyc * period + straight
+        rate = yaw_rate if seg % 2 == 1 else 0.0
+        psi = heading0 + cyc * turn + rate * (t - t_turn)
+    c = math.cos(psi)
+    s = math.sin(psi)
+    # heave (MarineBody._osc, _height, _vel_acc)
+    wh = bp[15]
+    sh = math.sin(wh * t)
+    ch = math.cos(wh * t)
+    z = bp[14] * sh
+    dz = bp[14] * wh * ch
+    ddz = -bp[14] * wh * wh * sh
+    v0 = V * c
+    v1 = V * s
+    v2 = -dz
+    a0 = -V * rate * s
+    a1 = V * rate * c
+    a2 = -ddz
+    h = h_m + z
+    # latitude from the grid (StraightAndTurn._position)
+    i = _search_right(ga, t) - 1
+    if i < 0:
+        i = 0
+    if i > ga.shape[0] - 1:
+        i = ga.shape[0] - 1
+    lat = _hermite5_1(gy[i, 0, 0, 0], gy[i, 0, 0, 1], gy[i, 0, 0, 2], gy[i, 1, 0, 0],
+                      gy[i, 1, 0, 1], gy[i, 1, 0, 2], ga[i], gb[i], t)
+    # attitude (MarineBody._attitude, euler_dcm_and_rate)
+    wr = bp[9]
+    phi = bp[8] * math.sin(wr * t)
+    dphi = bp[8] * wr * math.cos(wr * t)
+    wp = bp[11]
+    th = bp[10] * math.sin(wp * t)
+    dth = bp[10] * wp * math.cos(wp * t)
+    wy = bp[13]
+    yo = bp[12] * math.sin(wy * t)
+    dyo = bp[12] * wy * math.cos(wy * t)
+    yaw = psi + yo
+    dyaw = rate + dyo
+    cf = math.cos(phi)
+    sf = math.sin(phi)
+    ct = math.cos(th)
+    st = math.sin(th)
+    cp = math.cos(yaw)
+    sp = math.sin(yaw)
+    C00 = ct * cp
+    C01 = -cf * sp + sf * st * cp
+    C02 = sf * sp + cf * st * cp
+    C10 = ct * sp
+    C11 = cf * cp + sf * st * sp
+    C12 = -sf * cp + cf * st * sp
+    C20 = -st
+    C21 = sf * ct
+    C22 = cf * ct
+    wnb0 = dphi - dyaw * st
+    wnb1 = dth * cf + dyaw * ct * sf
+    wnb2 = -dth * sf + dyaw * ct * cf
+    # Earth and transport rates, gravity (earth.omega_ie_n, omega_en_n, gravity_n)
+    sl = math.sin(lat)
+    wie0 = w_ie_mag * math.cos(lat)
+    wie1 = 0.0
+    wie2 = -w_ie_mag * sl
+    s2 = sl * sl
+    den = 1.0 - _E2 * s2
+    R_e = _A / math.sqrt(den)
+    R_n = _RN_NUM / den**1.5
+    wen0 = v1 / (R_e + h)
+    wen1 = -v0 / (R_n + h)
+    wen2 = -v1 * math.tan(lat) / (R_e + h)
+    g0 = _GAMMA_E * (1.0 + _SOM_K * s2) / math.sqrt(1.0 - _E2 * s2)
+    g = g0 * (1.0 - _G_C1 * (_G_C2 - _G_C3 * s2) * h + _G_C4 * h * h)
+    u0 = 2.0 * wie0 + wen0
+    u1 = 2.0 * wie1 + wen1
+    u2 = 2.0 * wie2 + wen2
+    fn0 = a0 + (u1 * v2 - u2 * v1) - 0.0
+    fn1 = a1 + (u2 * v0 - u0 * v2) - 0.0
+    fn2 = a2 + (u0 * v1 - u1 * v0) - g
+    x0 = wie0 + wen0
+    x1 = wie1 + wen1
+    x2 = wie2 + wen2
+    # C_bn (.) : einsum("nji,nj->ni") sums j = 0, 1, 2 in order
+    w_b[0] = C00 * x0 + C10 * x1 + C20 * x2 + wnb0
+    w_b[1] = C01 * x0 + C11 * x1 + C21 * x2 + wnb1
+    w_b[2] = C02 * x0 + C12 * x1 + C22 * x2 + wnb2
+    f_b[0] = C00 * fn0 + C10 * fn1 + C20 * fn2
+    f_b[1] = C01 * fn0 + C11 * fn1 + C21 * fn2
+    f_b[2] = C02 * fn0 + C12 * fn1 + C22 * fn2
+
+
+@numba.njit(cache=True, nogil=True)
+def _sensor_nodes(t: FloatArray, kind: int, bp: FloatArray, ga: FloatArray, gb: FloatArray,
+                  gy: FloatArray, tflags: NDArray[np.int64], tsc: FloatArray,
+                  start: FloatArray, advance: FloatArray, seg_start: FloatArray,
+                  seg_rate: FloatArray, seg_angle: FloatArray, seg_acc: FloatArray
+                  ) -> tuple[FloatArray, FloatArray]:  # pragma: no cover - compiled
+    """``SensorTruth._components`` at the times ``t``: ``omega_is_s`` and ``f_s`` (n, 3).
+
+    ``kind`` and ``bp, ga, gb, gy`` from ``BodyMotion.kernel_args`` (0 stationary, 1
+    marine), the rest from ``TurntableMotion.kernel_args``.
+    """
+    n = t.shape[0]
+    out_w = np.empty((n, 3))
+    out_f = np.empty((n, 3))
+    nax = tflags[0]
+    uniform = tflags[1] != 0
+    period = tsc[0]
+    has_acc = tsc[1] != 0.0
+    nseg = seg_start.shape[0]
+    w = np.empty(3)
+    f = np.empty(3)
+    ang = np.empty(2)
+    rat = np.empty(2)
+    eo = np.empty(3)
+    wbs = np.empty(3)
+    # cos and sin of the last angle of each axis: a table at rest (dwells, a CINS) keeps
+    # its angle, so they are reused (the same input gives the same bits)
+    last = np.full(2, np.nan)
+    cos_a = np.empty(2)
+    sin_a = np.empty(2)
+    for q in range(n):
+        tq = t[q]
+        if kind == 0:
+            for i in range(3):
+                w[i] = bp[i]
+                f[i] = bp[3 + i]
+        else:
+            _marine_node(tq, bp, ga, gb, gy, w, f)
+        # table angles and rates (TurntableMotion.angles, rates)
+        if uniform:
+            for m in range(nax):
+                ang[m] = start[m] + seg_rate[0, m] * tq
+                rat[m] = seg_rate[0, m]
+        else:
+            cyc = math.floor(tq / period)
+            rem = tq - cyc * period
+            j = _search_right(seg_start, rem) - 1
+            if j < 0:
+                j = 0
+            if j > nseg - 1:
+                j = nseg - 1
+            tau = rem - seg_start[j]
+            for m in range(nax):
+                a = start[m] + cyc * advance[m] + seg_angle[j, m] + seg_rate[j, m] * tau
+                if has_acc:
+                    a = a + 0.5 * seg_acc[j, m] * tau * tau
+                    rat[m] = seg_rate[j, m] + seg_acc[j, m] * (rem - seg_start[j])
+                else:
+                    rat[m] = seg_rate[j, m]
+                ang[m] = a
+        for m in range(nax):
+            if ang[m] != last[m] or math.copysign(1.0, ang[m]) != math.copysign(1.0, last[m]):
+                last[m] = ang[m]
+                cos_a[m] = math.cos(ang[m])
+                sin_a[m] = math.sin(ang[m])
+        # body vectors into S, outer axis first (TurntableMotion.to_sensor_components)
+        for m in range(nax):
+            if tflags[2 + nax + m] != 0:
+                continue
+            c = cos_a[m]
+            s = sin_a[m]
+            ai = tflags[2 + m]
+            jj = (ai + 1) % 3
+            kk = (ai + 2) % 3
+            wj = c * w[jj] + s * w[kk]
+            wk = c * w[kk] - s * w[jj]
+            w[jj] = wj
+            w[kk] = wk
+            fj = c * f[jj] + s * f[kk]
+            fk = c * f[kk] - s * f[jj]
+            f[jj] = fj
+            f[kk] = fk
+        # plus the table rate in S (omega_bs_from_angles)
+        if nax == 1:
+            ai = tflags[2]
+            for i in range(3):
+                out_w[q, i] = w[i] + (rat[0] if i == ai else 0.0)
+        else:
+            for i in range(3):
+                eo[i] = 0.0
+            eo[tflags[2]] = rat[0]
+            ai = tflags[3]
+            jj = (ai + 1) % 3
+            kk = (ai + 2) % 3
+            c = cos_a[1]
+            s = -sin_a[1]
+            wb0 = eo[ai]
+            wbj = c * eo[jj] - s * eo[kk]
+            wbk = s * eo[jj] + c * eo[kk]
+            wbs[ai] = wb0 + rat[1]
+            wbs[jj] = wbj
+            wbs[kk] = wbk
+            for i in range(3):
+                out_w[q, i] = w[i] + wbs[i]
+        for i in range(3):
+            out_f[q, i] = f[i]
+    return out_w, out_f
+
+
+@numba.njit(cache=True, nogil=True)
+def _gl_mean_nodes(w: FloatArray, f: FloatArray, m: int, gl_w: FloatArray
+                   ) -> tuple[FloatArray, FloatArray]:  # pragma: no cover - compiled
+    """``SensorTruth._gl_mean``'s weighted sums of node-major values (nodes * m, 3)."""
+    wm = np.empty((m, 3))
+    fm = np.empty((m, 3))
+    nn = gl_w.shape[0]
+    for r in range(m):
+        for i in range(3):
+            acc = gl_w[0] * w[r, i]
+            acc_f = gl_w[0] * f[r, i]
+            for j in range(1, nn):
+                acc = acc + gl_w[j] * w[j * m + r, i]
+                acc_f = acc_f + gl_w[j] * f[j * m + r, i]
+            wm[r, i] = 0.5 * acc
+            fm[r, i] = 0.5 * acc_f
+    return wm, fm
+
+
 class SensorTruth:
     """Error-free sensor-frame rate and specific force of an IMU on a turntable.
 
@@ -339,6 +627,16 @@ class SensorTruth:
     def __init__(self, body: BodyMotion, table: TurntableMotion) -> None:
         self.body = body
         self.table = table
+        self._table_args = table.kernel_args() if table.n_axes <= 2 else None
+
+    def _compiled(self, t: FloatArray) -> tuple[FloatArray, FloatArray] | None:
+        """``omega_is_s``, ``f_s`` (n, 3) at ``t`` by the compiled kernel, or None."""
+        if self._table_args is None or t.shape[0] == 0:
+            return None
+        body = self.body.kernel_args(float(np.max(t)))
+        if body is None:
+            return None
+        return _sensor_nodes(np.ascontiguousarray(t, dtype=float), *body, *self._table_args)
 
     def at(self, t_s: ArrayLike) -> tuple[FloatArray, FloatArray]:
         """Instantaneous ``omega_is_s`` [rad/s] and ``f_s`` [m/s^2] at ``t_s``.
@@ -353,6 +651,9 @@ class SensorTruth:
         omega_is_s, f_s : ndarray, shape (n, 3)
         """
         t = np.atleast_1d(np.asarray(t_s, dtype=float))
+        fast = self._compiled(t)
+        if fast is not None:
+            return fast
         w, f = self._components(t)
         n = t.shape[0]
         return (np.stack([np.broadcast_to(c, (n,)) for c in w], axis=1),
@@ -371,6 +672,9 @@ class SensorTruth:
         half = 0.5 * (b - a)
         mid = a + half
         tn = (mid[None, :] + half[None, :] * _GL_X[:, None]).ravel()  # node-major
+        fast = self._compiled(tn)
+        if fast is not None:
+            return _gl_mean_nodes(fast[0], fast[1], m, _GL_W)
         w, f = self._components(tn)
         out = []
         for comp in (*w, *f):
@@ -423,7 +727,7 @@ class SensorTruth:
         return wm, fm
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _measure(w_true: FloatArray, f_true: FloatArray, bias: FloatArray, K: FloatArray,
              z: FloatArray, white: FloatArray, phi: FloatArray, q: FloatArray,
              state: FloatArray, noise_on: bool, zr: FloatArray, rrw: FloatArray,

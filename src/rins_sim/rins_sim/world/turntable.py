@@ -476,6 +476,35 @@ class TurntableMotion:
             w = [wo[:, 0], wo[:, 1], wo[:, 2]]
         return out, tuple(w)  # type: ignore[return-value]
 
+    def kernel_args(self) -> tuple[NDArray[np.int64], FloatArray, FloatArray, FloatArray,
+                                   FloatArray, FloatArray, FloatArray]:
+        """Arguments of the compiled sensor truth (:mod:`rins_sim.world.imu_model`).
+
+        Returns
+        -------
+        flags : ndarray of int64, shape (2 + 2 n_axes,)
+            ``[n_axes, uniform, axis index per axis..., skip per axis...]`` (skip: an axis
+            :meth:`to_sensor_components` does not rotate by).
+        scalars : ndarray, shape (2,)
+            ``[period_s, has_accel]``.
+        start_rad, advance_rad : ndarray, shape (n_axes,)
+        seg_start_s : ndarray, shape (m,)
+        seg_rate_rps, seg_angle_rad, seg_accel_rps2 : ndarray, shape (m, n_axes)
+            (zeros for the accelerations of a piecewise-constant-rate profile).
+        """
+        n = self.n_axes
+        skip = [int(self.uniform and self.seg_rate_rps[0, i] == 0.0 and self.start_rad[i] == 0.0)
+                for i in range(n)]
+        flags = np.array([n, int(self.uniform), *(AXIS_INDEX[a] for a in self.axes), *skip],
+                         dtype=np.int64)
+        acc = (np.zeros_like(self.seg_rate_rps) if self.seg_accel_rps2 is None
+               else self.seg_accel_rps2)
+        c = np.ascontiguousarray
+        return (flags, np.array([self.period_s, float(self.seg_accel_rps2 is not None)]),
+                c(self.start_rad, dtype=float), c(self.advance_rad, dtype=float),
+                c(self.seg_start_s, dtype=float), c(self.seg_rate_rps, dtype=float),
+                c(self.seg_angle_rad, dtype=float), c(acc, dtype=float))
+
     def breakpoints(self, t_a: float, t_b: float) -> FloatArray:
         """Times strictly inside ``(t_a, t_b)`` where a table rate may step.
 

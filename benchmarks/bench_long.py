@@ -6,11 +6,14 @@ run's; the figures are printed side by side with the cost per simulated hour, wh
 not grow with the duration::
 
     . tools/env.sh
-    python benchmarks/bench_long.py                           # 1 h and 24 h, default scenario
-    python benchmarks/bench_long.py --hours 1 72 --params FILE --set nav.output_rate_hz=1.0
+    python benchmarks/bench_long.py                      # 1 h and 72 h, the ship (below)
+    python benchmarks/bench_long.py --hours 1 24 --params FILE [FILE ...] --set ...
 
-Without ``--params`` the default scenario runs with the table turning about two axes
-(``two_axis``) and the vertical channel of the navigation as the scenario has it.
+Without ``--params`` the scenario is issue 12's: the ship of ``config/marine.yaml`` (15 kn,
+moderate sea, a course change every 6 h, the dual-axis 16-position indexing table with
+trapezoidal moves, ``nav.vertical_channel: fixed``) with the navigation-grade IMU of
+``config/presets/fog_navigation_grade.yaml`` (noise on), IMU at 200 Hz, one output row a
+second (``--set`` replaces that last override).
 """
 
 from __future__ import annotations
@@ -27,9 +30,9 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def run(params: str, hours: float, sets: list[str], out: Path) -> dict:
+def run(params: list[str], hours: float, sets: list[str], out: Path) -> dict:
     """One ``rins sim`` of ``hours``; wall time, peak RSS [MB], output rows."""
-    cmd = [sys.executable, "-m", "rins_nav.cli", "sim", "--params", params, "--duration",
+    cmd = [sys.executable, "-m", "rins_nav.cli", "sim", "--params", *params, "--duration",
            str(hours * 3600.0), "--out", str(out), "--no-progress"]
     for s in sets:
         cmd += ["--set", s]
@@ -50,13 +53,15 @@ def run(params: str, hours: float, sets: list[str], out: Path) -> dict:
 def main(argv: list[str] | None = None) -> int:
     """Run the durations and print the table; return 0."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--params", default=str(ROOT / "config" / "default.yaml"))
-    parser.add_argument("--hours", type=float, nargs="+", default=[1.0, 24.0])
+    parser.add_argument("--params", nargs="+", default=[
+        str(ROOT / "config" / "marine.yaml"),
+        str(ROOT / "config" / "presets" / "fog_navigation_grade.yaml")])
+    parser.add_argument("--hours", type=float, nargs="+", default=[1.0, 72.0])
     parser.add_argument("--set", action="append", default=None, dest="sets")
     args = parser.parse_args(argv)
-    sets = args.sets if args.sets is not None else [
-        "turntable.scheme=two_axis", "turntable.rate_dps=6.0", "turntable.inner_rate_dps=4.0",
-        "nav.output_rate_hz=1.0"]
+    sets = args.sets if args.sets is not None else ["nav.output_rate_hz=1.0"]
+    print(f"rins sim --params {' '.join(Path(p).name for p in args.params)} "
+          f"{' '.join('--set ' + x for x in sets)}", flush=True)
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         for h in args.hours:

@@ -32,6 +32,7 @@ import json
 import math
 import time
 from collections.abc import Callable
+from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Protocol
@@ -441,6 +442,46 @@ class SampleSource(Protocol):
         ...
 
 
+class Prefetch:
+    """A sample source read one chunk ahead by a background thread (same calls, same order).
+
+    While the navigator integrates chunk ``i``, the thread generates chunk ``i + 1``; the
+    compiled kernels release the GIL, so on two cores generation and navigation overlap.
+    The chunk sizes are those :func:`navigate` asks for (``chunk``, the last one shorter),
+    so the source sees exactly the calls it would see without the thread.
+
+    Parameters
+    ----------
+    source : SampleSource
+    n, chunk : int
+        Samples in all and per chunk.
+    """
+
+    def __init__(self, source: SampleSource, n: int, chunk: int) -> None:
+        self._source = source
+        self._sizes = [min(chunk, n - s) for s in range(0, n, chunk)]
+        self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="rins-samples")
+        self._next: Future[Any] | None = None
+        self._submit()
+
+    def _submit(self) -> None:
+        self._next = (self._pool.submit(self._source.next, self._sizes.pop(0))
+                      if self._sizes else None)
+
+    def next(self, m: int) -> Any:
+        """The next chunk (``m`` must be the size :func:`navigate` asks for)."""
+        assert self._next is not None
+        out = self._next.result()
+        if out.k.shape[0] != m:  # pragma: no cover - programming error of a caller
+            raise ValueError(f"prefetched {out.k.shape[0]} samples, asked for {m}")
+        self._submit()
+        return out
+
+    def close(self) -> None:
+        """Stop the thread (a chunk under way is finished and dropped)."""
+        self._pool.shutdown(wait=True, cancel_futures=True)
+
+
 ProgressFn = Callable[[int, int], None]
 """A progress callback ``(done, total)``."""
 
@@ -454,8 +495,8 @@ def navigate(scenario: Scenario, world: World, n: int, source: SampleSource,
              scenario_path: str | None = None, overrides: tuple[str, ...] = (),
              chunk: int = CHUNK, progress: ProgressFn | None = None,
              timing_s: dict[str, float] | None = None, open_loop: bool = True,
-             keep_rows: bool = True, on_rows: Callable[[NavErrors], None] | None = None
-             ) -> OfflineResult:
+             keep_rows: bool = True, on_rows: Callable[[NavErrors], None] | None = None,
+             prefetch: bool = False) -> OfflineResult:
     """Navigate ``n`` IMU samples and compare them with the truth and the paper's views.
 
     The samples and encoder readings are pushed, chunk by chunk and in order, into the
@@ -493,11 +534,33 @@ def navigate(scenario: Scenario, world: World, n: int, source: SampleSource,
     on_rows : callable, optional
         Called with the errors of each block of output rows as they are computed (e.g.
         :meth:`ErrorsCsv.write`).
+    prefetch : bool
+        Read ``source`` one chunk ahead in a background thread (:class:`Prefetch`; the
+        result does not depend on it). The caller makes ``source``, ``world`` and
+        ``truth_at`` safe to share (e.g. :meth:`BodyMotion.prepare`).
 
     Returns
     -------
     OfflineResult
     """
+    ahead = Prefetch(source, n, chunk) if prefetch and n > 0 else None
+    try:
+        return _navigate(scenario, world, n, source if ahead is None else ahead, encoder,
+                         truth_at, scenario_path=scenario_path, overrides=overrides,
+                         chunk=chunk, progress=progress, timing_s=timing_s,
+                         open_loop=open_loop, keep_rows=keep_rows, on_rows=on_rows)
+    finally:
+        if ahead is not None:
+            ahead.close()
+
+
+def _navigate(scenario: Scenario, world: World, n: int, source: SampleSource,
+              encoder: EncoderSource | None, truth_at: TruthAt, *,
+              scenario_path: str | None, overrides: tuple[str, ...], chunk: int,
+              progress: ProgressFn | None, timing_s: dict[str, float] | None,
+              open_loop: bool, keep_rows: bool,
+              on_rows: Callable[[NavErrors], None] | None) -> OfflineResult:
+    """:func:`navigate` without the prefetching."""
     t_start = time.perf_counter()
     sc = scenario
     check_offline(sc)
@@ -617,8 +680,8 @@ def navigate(scenario: Scenario, world: World, n: int, source: SampleSource,
 def run_offline(scenario: Scenario, *, scenario_path: str | None = None,
                 overrides: tuple[str, ...] = (), chunk: int = CHUNK,
                 progress: ProgressFn | None = None, open_loop: bool = True,
-                keep_rows: bool = True, on_rows: Callable[[NavErrors], None] | None = None
-                ) -> OfflineResult:
+                keep_rows: bool = True, on_rows: Callable[[NavErrors], None] | None = None,
+                prefetch: bool = True) -> OfflineResult:
     """Run a scenario through the core: simulate, navigate, compare (module docstring).
 
     Parameters
@@ -637,6 +700,9 @@ def run_offline(scenario: Scenario, *, scenario_path: str | None = None,
         Also compute the paper's open-loop view (see :func:`navigate`).
     keep_rows, on_rows
         See :func:`navigate` (``rins sim`` writes the rows as they come, keeping none).
+    prefetch : bool
+        Generate the next chunk of samples while the current one is navigated (a second
+        thread; the result does not depend on it).
 
     Returns
     -------
@@ -653,6 +719,8 @@ def run_offline(scenario: Scenario, *, scenario_path: str | None = None,
     world = World.from_scenario(sc)
     encoder = SimEncoder(sc, world) if sc.nav.mode == "rins" else None
     dt = 1.0 / sc.imu.rate_hz
+    if prefetch:  # the truth is then read from two threads: build it up front
+        world.body.prepare(sc.n_imu_samples * dt + 1.0)
 
     def truth_at(k: NDArray[np.int64]) -> tuple[FloatArray, FloatArray, FloatArray,
                                                  FloatArray, FloatArray]:
@@ -662,4 +730,5 @@ def run_offline(scenario: Scenario, *, scenario_path: str | None = None,
     return navigate(sc, world, sc.n_imu_samples, ImuStream(sc, world), encoder, truth_at,
                     scenario_path=scenario_path, overrides=overrides, chunk=chunk,
                     progress=progress, timing_s={"generation": time.perf_counter() - t_start},
-                    open_loop=open_loop, keep_rows=keep_rows, on_rows=on_rows)
+                    open_loop=open_loop, keep_rows=keep_rows, on_rows=on_rows,
+                    prefetch=prefetch)

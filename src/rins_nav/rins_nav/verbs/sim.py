@@ -2,7 +2,8 @@
 
 ::
 
-    rins sim --params FILE [--set section.name=value ...] [--duration S] [--open-loop] --out DIR
+    rins sim --params FILE [FILE ...] [--set section.name=value ...] [--duration S]
+             [--open-loop] --out DIR
 
 writes ``DIR/summary.json`` and ``DIR/errors.csv``; the computation is
 :func:`rins_nav.core.offline.run_offline`. The paper's open-loop view (``open_loop`` in the
@@ -31,7 +32,9 @@ from rins_sim.world.scenario import load_scenario
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Declare the options of ``rins sim``."""
     parser.add_argument("--params", required=True, metavar="FILE", type=paths.path_arg,
-                        help="scenario file (ROS 2 parameter-file YAML)")
+                        nargs="+",
+                        help="scenario file (ROS 2 parameter-file YAML); several are merged "
+                             "in order (e.g. a scenario, then an IMU preset)")
     scenario_args.add_scenario_arguments(parser, "turntable.rate_dps=36.0")
     parser.add_argument("--out", required=True, metavar="DIR", type=paths.path_arg,
                         help="output directory for summary.json and errors.csv")
@@ -64,7 +67,7 @@ def run(args: argparse.Namespace) -> int:
     csv = ErrorsCsv(out / ERRORS_FILE)
     bar = Progress("rins sim", enabled=not args.no_progress)
     try:
-        result = run_offline(scenario, scenario_path=str(args.params),
+        result = run_offline(scenario, scenario_path=" ".join(map(str, args.params)),
                              overrides=tuple(overrides), progress=bar.update,
                              open_loop=wants_open_loop(scenario, args.open_loop),
                              keep_rows=False, on_rows=csv.write)

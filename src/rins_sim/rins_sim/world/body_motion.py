@@ -123,6 +123,13 @@ class BodyMotion:
         """
         return None
 
+    def prepare(self, t_end_s: float) -> None:
+        """Build now whatever the motion builds on demand for times up to ``t_end_s``.
+
+        Afterwards no query up to ``t_end_s`` changes the object, so threads may share it
+        (the values never depend on when they were built). Nothing to do by default.
+        """
+
 
 _NO_GRID = (np.empty(0), np.empty(0), np.empty((0, 2, 2, 3)))
 
@@ -377,6 +384,10 @@ class StraightAndTurn(BodyMotion):
         self._gseg = np.concatenate(gs)
         self._gy = np.concatenate(gy)
         self._y_end = y
+
+    def prepare(self, t_end_s: float) -> None:
+        """Integrate the position grid beyond ``t_end_s`` (:meth:`BodyMotion.prepare`)."""
+        self._position(np.array([max(0.0, t_end_s)]))
 
     def _position(self, t: FloatArray) -> tuple[FloatArray, FloatArray]:
         if t.size and (np.max(t) >= self._t_end):

@@ -174,3 +174,22 @@ def test_open_loop_view_only_where_asked_and_nothing_else_changes(tmp_path):
     sc = json.loads((tmp_path / "c" / "summary.json").read_text())
     ref = run_offline(load_scenario(paper, ["shared.duration_s=5.0"])).summary()
     assert sc["open_loop"] == ref["open_loop"] and sc["final"] == ref["final"]
+
+
+def test_shared_truth_memo_and_prefetch_leave_every_bit():
+    """Runs of one truth sharing their error-free samples, with or without the second thread."""
+    from rins_sim.world.simulate import truth_key
+
+    base = load_scenario(None, ["shared.duration_s=3.0", "imu.gyro_arw_dpsh=0.3",
+                                "imu.gyro_bias_sigma_dph=[5.0, 5.0, 5.0]"])
+    runs = [base.with_overrides([f"imu.run={i}"]) for i in range(3)]
+    assert len({truth_key(sc) for sc in runs}) == 1
+    memo: dict = {}
+    for sc in runs:
+        ref = run_offline(sc, open_loop=True, prefetch=False, chunk=250)
+        got = run_offline(sc, open_loop=True, prefetch=True, chunk=250, truth_memo=memo)
+        for view in ("errors", "open_loop"):
+            for f in ("attitude_rad", "velocity_mps", "position_m"):
+                assert np.array_equal(getattr(getattr(ref, view), f),
+                                      getattr(getattr(got, view), f)), (view, f)
+    assert len(memo) == 3  # 600 samples in chunks of 250, computed once

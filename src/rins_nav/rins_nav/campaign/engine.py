@@ -30,6 +30,7 @@ from rins_nav.campaign import store
 from rins_nav.campaign.plan import CampaignPlan, Cell
 from rins_nav.core.offline import run_offline
 from rins_sim.errors import ConfigError
+from rins_sim.world.simulate import truth_key
 
 ProgressFn = Callable[[int, int, str], None]
 """``(done, total, what)``, e.g. :meth:`rins_nav.verbs.progress.Progress.update`."""
@@ -39,9 +40,31 @@ CONNECT_TIMEOUT_S = 10.0
 """How long to try to reach a ``--scheduler`` before giving up."""
 
 
+TRUTH_MEMO_MAX_SAMPLES = 2_000_000
+"""Longest run whose error-free samples a worker keeps for the next runs of its cell."""
+
+_TRUTH_MEMOS: dict[str, dict[tuple[int, int], tuple[np.ndarray, np.ndarray]]] = {}
+"""This process's error-free samples by :func:`rins_sim.world.simulate.truth_key` (the
+last one only: a task runs every cell of a run, then the next run)."""
+
+
+def _truth_memo(sc: Any) -> dict[tuple[int, int], tuple[np.ndarray, np.ndarray]] | None:
+    if sc.n_imu_samples > TRUTH_MEMO_MAX_SAMPLES:
+        return None
+    key = truth_key(sc)
+    if key not in _TRUTH_MEMOS and len(_TRUTH_MEMOS) >= 8:  # a few cells' worth at most
+        _TRUTH_MEMOS.pop(next(iter(_TRUTH_MEMOS)))
+    return _TRUTH_MEMOS.setdefault(key, {})
+
+
 def run_errors(cell: Cell, run: int) -> np.ndarray:
-    """Errors of run ``run`` of one cell at the output stamps, shape (T, 9) (rad, m/s, m)."""
-    res = run_offline(cell.run_scenario(run), open_loop=False)
+    """Errors of run ``run`` of one cell at the output stamps, shape (T, 9) (rad, m/s, m).
+
+    One thread per worker (no prefetching: the workers have the cores); the cell's
+    error-free samples are computed by its first run in this process and reused.
+    """
+    sc = cell.run_scenario(run)
+    res = run_offline(sc, open_loop=False, prefetch=False, truth_memo=_truth_memo(sc))
     e = res.errors
     return np.concatenate([e.attitude_rad, e.velocity_mps, e.position_m], axis=1)
 

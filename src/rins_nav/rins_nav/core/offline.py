@@ -681,7 +681,9 @@ def run_offline(scenario: Scenario, *, scenario_path: str | None = None,
                 overrides: tuple[str, ...] = (), chunk: int = CHUNK,
                 progress: ProgressFn | None = None, open_loop: bool = True,
                 keep_rows: bool = True, on_rows: Callable[[NavErrors], None] | None = None,
-                prefetch: bool = True) -> OfflineResult:
+                prefetch: bool = True,
+                truth_memo: dict[tuple[int, int], tuple[FloatArray, FloatArray]] | None = None
+                ) -> OfflineResult:
     """Run a scenario through the core: simulate, navigate, compare (module docstring).
 
     Parameters
@@ -703,6 +705,9 @@ def run_offline(scenario: Scenario, *, scenario_path: str | None = None,
     prefetch : bool
         Generate the next chunk of samples while the current one is navigated (a second
         thread; the result does not depend on it).
+    truth_memo : dict, optional
+        The error-free samples shared by the runs of one truth
+        (:class:`rins_sim.world.simulate.ImuStream`; the result does not depend on it).
 
     Returns
     -------
@@ -727,7 +732,8 @@ def run_offline(scenario: Scenario, *, scenario_path: str | None = None,
         tr = world.truth(k * dt)
         return tr.C_nb, tr.v_n, tr.lat_rad, tr.lon_rad, tr.h_m
 
-    return navigate(sc, world, sc.n_imu_samples, ImuStream(sc, world), encoder, truth_at,
+    return navigate(sc, world, sc.n_imu_samples, ImuStream(sc, world, truth_memo), encoder,
+                    truth_at,
                     scenario_path=scenario_path, overrides=overrides, chunk=chunk,
                     progress=progress, timing_s={"generation": time.perf_counter() - t_start},
                     open_loop=open_loop, keep_rows=keep_rows, on_rows=on_rows,

@@ -816,6 +816,11 @@ class ImuSimulator:
         Stamp of the scenario start (sample index 0) [s].
     rrw_seed : int or numpy.random.SeedSequence, optional
         Seed of the rate-random-walk stream (used only when that noise is on).
+    truth_memo : dict, optional
+        Error-free means (or rates) by ``(first k, n)`` of a chunk, shared by simulators of
+        the same truth (body, table, rate, output kind: a campaign cell's runs, which differ
+        in the unit and the noise only): each chunk's truth is computed once, filled in by
+        whichever simulator meets it first. The arrays are shared, never written.
 
     Notes
     -----
@@ -826,7 +831,9 @@ class ImuSimulator:
     def __init__(self, truth: SensorTruth, errors: ImuErrorModel, noise: NoiseModel,
                  rate_hz: float, output: str = "increment",
                  seed: int | np.random.SeedSequence = 0, epoch_s: float = 0.0,
-                 rrw_seed: int | np.random.SeedSequence | None = None) -> None:
+                 rrw_seed: int | np.random.SeedSequence | None = None,
+                 truth_memo: dict[tuple[int, int], tuple[FloatArray, FloatArray]] | None = None
+                 ) -> None:
         if output not in OUTPUTS:
             raise ValueError(f"unknown IMU output {output!r}; allowed: {', '.join(OUTPUTS)}")
         if not rate_hz > 0.0:
@@ -839,6 +846,7 @@ class ImuSimulator:
         self.output = output
         self.epoch_s = float(epoch_s)
         self.k = 0
+        self._memo = truth_memo
         self._rng = np.random.default_rng(seed)
         nz = noise
         self._white = np.array([nz.gyro_arw_rpss] * 3 + [nz.accel_vrw_mpsss] * 3)
@@ -881,18 +889,25 @@ class ImuSimulator:
         -------
         ImuSamples
         """
+        key = (self.k, n)
         k = np.arange(self.k + 1, self.k + 1 + n, dtype=np.int64)
         self.k += n
         tb = k * self.dt_s
-        w_true = np.empty((n, 3))
-        f_true = np.empty((n, 3))
-        for s in range(0, n, _BLOCK):
-            sl = slice(s, min(n, s + _BLOCK))
-            if self.output == "increment":
-                ta = (k[sl] - 1) * self.dt_s
-                w_true[sl], f_true[sl] = self.truth.mean(ta, tb[sl])
-            else:
-                w_true[sl], f_true[sl] = self.truth.at(tb[sl])
+        known = None if self._memo is None else self._memo.get(key)
+        if known is not None:
+            w_true, f_true = known
+        else:
+            w_true = np.empty((n, 3))
+            f_true = np.empty((n, 3))
+            for s in range(0, n, _BLOCK):
+                sl = slice(s, min(n, s + _BLOCK))
+                if self.output == "increment":
+                    ta = (k[sl] - 1) * self.dt_s
+                    w_true[sl], f_true[sl] = self.truth.mean(ta, tb[sl])
+                else:
+                    w_true[sl], f_true[sl] = self.truth.at(tb[sl])
+            if self._memo is not None:
+                self._memo[key] = (w_true, f_true)
         z = self._rng.standard_normal((n, 12)) if self._noise_on else np.zeros((0, 12))
         zr = self._rrw_rng.standard_normal((n, 6)) if self._rrw_on else np.zeros((0, 6))
         w, f = _measure(w_true, f_true, self._bias6, self._K6, z, self._white, self._phi,

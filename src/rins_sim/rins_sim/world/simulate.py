@@ -269,21 +269,37 @@ class ImuStream(ImuSimulator):
     scenario : Scenario
     world : World, optional
         Reuse already built models.
+    truth_memo : dict, optional
+        Shared error-free values of scenarios with this one's truth
+        (:class:`~rins_sim.world.imu_model.ImuSimulator`; :func:`truth_key` says which).
     """
 
-    def __init__(self, scenario: Scenario, world: World | None = None) -> None:
+    def __init__(self, scenario: Scenario, world: World | None = None,
+                 truth_memo: dict[tuple[int, int], tuple[FloatArray, FloatArray]] | None = None
+                 ) -> None:
         self.world = world if world is not None else World.from_scenario(scenario)
         imu = scenario.imu
         seeds = run_seed_sequences(imu.seed, imu.run)
         super().__init__(self.world.sensor, self.world.errors, self.world.noise,
                          imu.rate_hz, imu.output, seeds["noise"], scenario.world.epoch_s,
-                         rrw_seed=seeds["rrw"])
+                         rrw_seed=seeds["rrw"], truth_memo=truth_memo)
         self.n_total = scenario.n_imu_samples
 
     @property
     def remaining(self) -> int:
         """Samples left until the end of the scenario's duration."""
         return max(0, self.n_total - self.k)
+
+
+def truth_key(scenario: Scenario) -> str:
+    """What the error-free IMU samples of a scenario depend on, as a text.
+
+    The body (the shared section), the table and the IMU's rate and output kind; not the
+    IMU's errors, noise or seeds. Two scenarios with the same key have the same
+    ``omega_true_s`` and ``f_true_s`` sample for sample.
+    """
+    return repr((scenario.values("shared"), scenario.values("turntable"),
+                 scenario.imu.rate_hz, scenario.imu.output))
 
 
 class EncoderStream:

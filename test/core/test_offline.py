@@ -186,8 +186,8 @@ def test_shared_truth_memo_and_prefetch_leave_every_bit():
     assert len({truth_key(sc) for sc in runs}) == 1
     memo: dict = {}
     for sc in runs:
-        ref = run_offline(sc, open_loop=True, prefetch=False, chunk=250)
-        got = run_offline(sc, open_loop=True, prefetch=True, chunk=250, truth_memo=memo)
+        ref = run_offline(sc, open_loop=True, threads=1, chunk=250)
+        got = run_offline(sc, open_loop=True, threads=2, chunk=250, truth_memo=memo)
         for view in ("errors", "open_loop"):
             for f in ("attitude_rad", "velocity_mps", "position_m"):
                 assert np.array_equal(getattr(getattr(ref, view), f),

@@ -60,11 +60,11 @@ def _truth_memo(sc: Any) -> dict[tuple[int, int], tuple[np.ndarray, np.ndarray]]
 def run_errors(cell: Cell, run: int) -> np.ndarray:
     """Errors of run ``run`` of one cell at the output stamps, shape (T, 9) (rad, m/s, m).
 
-    One thread per worker (no prefetching: the workers have the cores); the cell's
+    One thread per worker (``threads=1``: the workers have the cores); the cell's
     error-free samples are computed by its first run in this process and reused.
     """
     sc = cell.run_scenario(run)
-    res = run_offline(sc, open_loop=False, prefetch=False, truth_memo=_truth_memo(sc))
+    res = run_offline(sc, open_loop=False, threads=1, truth_memo=_truth_memo(sc))
     e = res.errors
     return np.concatenate([e.attitude_rad, e.velocity_mps, e.position_m], axis=1)
 

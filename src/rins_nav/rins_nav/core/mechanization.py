@@ -494,8 +494,24 @@ def _navigate(t: FloatArray, x_w: FloatArray, x_f: FloatArray, ang_in: FloatArra
                     t_step[m] = ts
                     r_a[m] = ra
                     r_b[m] = (d - ra * ts) / (h - ts)
-        _table_dcm(axes, naxes, ang0, tmp, tmp2, cbs0)
-        _table_dcm(axes, naxes, ang1, tmp, tmp2, cbs1)
+        # C_bs at both ends; the start is the last step's end (same angles, same bits), and
+        # a table at rest has the same at both ends
+        if k > 0:
+            for i in range(3):
+                for j in range(3):
+                    cbs0[i, j] = cbs1[i, j]
+        else:
+            _table_dcm(axes, naxes, ang0, tmp, tmp2, cbs0)
+        rest = True
+        for m in range(naxes):
+            if not _same_bits(ang1[m], ang0[m]):
+                rest = False
+        if not rest:
+            _table_dcm(axes, naxes, ang1, tmp, tmp2, cbs1)
+        elif k == 0:
+            for i in range(3):
+                for j in range(3):
+                    cbs1[i, j] = cbs0[i, j]
 
         # ---- body-frame increments -----------------------------------------------------
         if instant:

@@ -681,7 +681,7 @@ def run_offline(scenario: Scenario, *, scenario_path: str | None = None,
                 overrides: tuple[str, ...] = (), chunk: int = CHUNK,
                 progress: ProgressFn | None = None, open_loop: bool = True,
                 keep_rows: bool = True, on_rows: Callable[[NavErrors], None] | None = None,
-                prefetch: bool = True,
+                threads: int = 2,
                 truth_memo: dict[tuple[int, int], tuple[FloatArray, FloatArray]] | None = None
                 ) -> OfflineResult:
     """Run a scenario through the core: simulate, navigate, compare (module docstring).
@@ -702,9 +702,11 @@ def run_offline(scenario: Scenario, *, scenario_path: str | None = None,
         Also compute the paper's open-loop view (see :func:`navigate`).
     keep_rows, on_rows
         See :func:`navigate` (``rins sim`` writes the rows as they come, keeping none).
-    prefetch : bool
-        Generate the next chunk of samples while the current one is navigated (a second
-        thread; the result does not depend on it).
+    threads : int
+        2: generate the next chunk of samples while the current one is navigated, and
+        evaluate the error-free samples in two halves at once (:class:`Prefetch`,
+        :attr:`rins_sim.world.imu_model.SensorTruth.threads`); 1: everything in this thread
+        (e.g. a campaign's worker processes). The result does not depend on it.
     truth_memo : dict, optional
         The error-free samples shared by the runs of one truth
         (:class:`rins_sim.world.simulate.ImuStream`; the result does not depend on it).
@@ -724,6 +726,8 @@ def run_offline(scenario: Scenario, *, scenario_path: str | None = None,
     world = World.from_scenario(sc)
     encoder = SimEncoder(sc, world) if sc.nav.mode == "rins" else None
     dt = 1.0 / sc.imu.rate_hz
+    prefetch = threads >= 2
+    world.sensor.threads = min(world.sensor.threads, threads)
     if prefetch:  # the truth is then read from two threads: build it up front
         world.body.prepare(sc.n_imu_samples * dt + 1.0)
 

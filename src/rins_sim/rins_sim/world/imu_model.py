@@ -56,6 +56,8 @@ Times are seconds since the scenario start unless stated otherwise; stamps are
 from __future__ import annotations
 
 import math
+import os
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -491,16 +493,16 @@ def _marine_node(t: float, bp: FloatArray, ga: FloatArray, gb: FloatArray, gy: F
 def _sensor_nodes(t: FloatArray, kind: int, bp: FloatArray, ga: FloatArray, gb: FloatArray,
                   gy: FloatArray, tflags: NDArray[np.int64], tsc: FloatArray,
                   start: FloatArray, advance: FloatArray, seg_start: FloatArray,
-                  seg_rate: FloatArray, seg_angle: FloatArray, seg_acc: FloatArray
-                  ) -> tuple[FloatArray, FloatArray]:  # pragma: no cover - compiled
-    """``SensorTruth._components`` at the times ``t``: ``omega_is_s`` and ``f_s`` (n, 3).
+                  seg_rate: FloatArray, seg_angle: FloatArray, seg_acc: FloatArray,
+                  out_w: FloatArray, out_f: FloatArray) -> None:  # pragma: no cover - compiled
+    """``SensorTruth._components`` at the times ``t``: ``omega_is_s``, ``f_s`` (n, 3).
+
+    Written into ``out_w`` and ``out_f``.
 
     ``kind`` and ``bp, ga, gb, gy`` from ``BodyMotion.kernel_args`` (0 stationary, 1
     marine), the rest from ``TurntableMotion.kernel_args``.
     """
     n = t.shape[0]
-    out_w = np.empty((n, 3))
-    out_f = np.empty((n, 3))
     nax = tflags[0]
     uniform = tflags[1] != 0
     period = tsc[0]
@@ -593,7 +595,6 @@ def _sensor_nodes(t: FloatArray, kind: int, bp: FloatArray, ga: FloatArray, gb: 
                 out_w[q, i] = w[i] + wbs[i]
         for i in range(3):
             out_f[q, i] = f[i]
-    return out_w, out_f
 
 
 @numba.njit(cache=True, nogil=True)
@@ -615,6 +616,19 @@ def _gl_mean_nodes(w: FloatArray, f: FloatArray, m: int, gl_w: FloatArray
     return wm, fm
 
 
+SPLIT_NODES = 1 << 15
+"""Times from which :class:`SensorTruth` (``threads = 2``) evaluates two halves at once."""
+
+_HELPER: list[ThreadPoolExecutor] = []
+"""The helper thread of the two-thread evaluation (started on first use)."""
+
+
+def _helper() -> ThreadPoolExecutor:
+    if not _HELPER:
+        _HELPER.append(ThreadPoolExecutor(max_workers=1, thread_name_prefix="rins-truth"))
+    return _HELPER[0]
+
+
 class SensorTruth:
     """Error-free sensor-frame rate and specific force of an IMU on a turntable.
 
@@ -622,21 +636,41 @@ class SensorTruth:
     ----------
     body : BodyMotion
     table : TurntableMotion
+
+    Attributes
+    ----------
+    threads : int
+        1, or 2 to evaluate large batches of the compiled path in two halves at once (a
+        helper thread; every value is computed alone, so the bits do not change). 2 on a
+        machine with two cores or more.
     """
 
     def __init__(self, body: BodyMotion, table: TurntableMotion) -> None:
         self.body = body
         self.table = table
         self._table_args = table.kernel_args() if table.n_axes <= 2 else None
+        self.threads = 2 if (os.cpu_count() or 1) >= 2 else 1
 
     def _compiled(self, t: FloatArray) -> tuple[FloatArray, FloatArray] | None:
         """``omega_is_s``, ``f_s`` (n, 3) at ``t`` by the compiled kernel, or None."""
-        if self._table_args is None or t.shape[0] == 0:
+        n = t.shape[0]
+        if self._table_args is None or n == 0:
             return None
         body = self.body.kernel_args(float(np.max(t)))
         if body is None:
             return None
-        return _sensor_nodes(np.ascontiguousarray(t, dtype=float), *body, *self._table_args)
+        tt = np.ascontiguousarray(t, dtype=float)
+        w = np.empty((n, 3))
+        f = np.empty((n, 3))
+        args = (*body, *self._table_args)
+        if self.threads < 2 or n < SPLIT_NODES:
+            _sensor_nodes(tt, *args, w, f)
+            return w, f
+        half = n // 2
+        other = _helper().submit(_sensor_nodes, tt[half:], *args, w[half:], f[half:])
+        _sensor_nodes(tt[:half], *args, w[:half], f[:half])
+        other.result()
+        return w, f
 
     def at(self, t_s: ArrayLike) -> tuple[FloatArray, FloatArray]:
         """Instantaneous ``omega_is_s`` [rad/s] and ``f_s`` [m/s^2] at ``t_s``.

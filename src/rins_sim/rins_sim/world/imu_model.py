@@ -386,8 +386,13 @@ def _hermite5_1(ya0: float, ya1: float, ya2: float, yb0: float, yb1: float, yb2:
 
 @numba.njit(cache=True, inline="always")
 def _marine_node(t: float, bp: FloatArray, ga: FloatArray, gb: FloatArray, gy: FloatArray,
-                 w_b: FloatArray, f_b: FloatArray) -> None:  # pragma: no cover - compiled
-    """``MarineBody.kinematics`` at one time into ``w_b``, ``f_b`` (see ``kernel_args``)."""
+                 w_b: FloatArray, f_b: FloatArray, course: FloatArray
+                 ) -> None:  # pragma: no cover - compiled
+    """``MarineBody.kinematics`` at one time into ``w_b``, ``f_b`` (see ``kernel_args``).
+
+    ``course`` holds the last course angle and its cosine and sine: on a straight leg the
+    course keeps its bits, and they are reused.
+    """
     heading0, turn, yaw_rate, period, straight = bp[0], bp[1], bp[2], bp[3], bp[4]
     V, h_m, w_ie_mag = bp[5], bp[6], bp[7]
     # segment and course (StraightAndTurn._locate, _heading)
@@ -403,8 +408,12 @@ def _marine_node(t: float, bp: FloatArray, ga: FloatArray, gb: FloatArray, gy: F
         t_turn = cyc * period + straight
         rate = yaw_rate if seg % 2 == 1 else 0.0
         psi = heading0 + cyc * turn + rate * (t - t_turn)
-    c = math.cos(psi)
-    s = math.sin(psi)
+    if not (psi == course[0] and math.copysign(1.0, psi) == math.copysign(1.0, course[0])):
+        course[0] = psi
+        course[1] = math.cos(psi)
+        course[2] = math.sin(psi)
+    c = course[1]
+    s = course[2]
     # heave (MarineBody._osc, _height, _vel_acc)
     wh = bp[15]
     sh = math.sin(wh * t)
@@ -517,6 +526,7 @@ def _sensor_nodes(t: FloatArray, kind: int, bp: FloatArray, ga: FloatArray, gb: 
     # cos and sin of the last angle of each axis: a table at rest (dwells, a CINS) keeps
     # its angle, so they are reused (the same input gives the same bits)
     last = np.full(2, np.nan)
+    course = np.full(3, np.nan)
     cos_a = np.empty(2)
     sin_a = np.empty(2)
     for q in range(n):
@@ -526,7 +536,7 @@ def _sensor_nodes(t: FloatArray, kind: int, bp: FloatArray, ga: FloatArray, gb: 
                 w[i] = bp[i]
                 f[i] = bp[3 + i]
         else:
-            _marine_node(tq, bp, ga, gb, gy, w, f)
+            _marine_node(tq, bp, ga, gb, gy, w, f, course)
         # table angles and rates (TurntableMotion.angles, rates)
         if uniform:
             for m in range(nax):

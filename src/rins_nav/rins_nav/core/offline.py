@@ -32,6 +32,7 @@ import json
 import math
 import time
 from collections.abc import Callable
+from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Protocol
@@ -353,11 +354,32 @@ def check_offline(scenario: Scenario) -> None:
                           "the scenario's own sections: use 'peers'")
 
 
+def is_paper_case(scenario: Scenario) -> bool:
+    """True for a paper-like setting: stationary body, IMU fixed or turning about one axis.
+
+    Such a run has closed forms (:func:`paper_case`); ``rins sim`` and ``rins replay
+    --offline`` compute the open-loop view beside them by default only there
+    (:func:`wants_open_loop`).
+    """
+    return (scenario.world.trajectory == "stationary"
+            and scenario.turntable.scheme in ("none", "continuous"))
+
+
+def wants_open_loop(scenario: Scenario, asked: bool = False) -> bool:
+    """Whether a verb computes the paper's open-loop view: when asked, or for a paper case.
+
+    The open-loop view is a second propagation over the same samples (about as costly as
+    generating them); elsewhere (moving bodies, indexing tables, long runs) nothing in the
+    summary compares it with a closed form, so it is left out unless asked for.
+    """
+    return asked or is_paper_case(scenario)
+
+
 def paper_case(scenario: Scenario, world: World) -> dict[str, Any] | None:
     """Closed-form setting of a paper case, or None (not stationary / not one constant axis)."""
     sc = scenario
     tt = sc.turntable
-    if sc.world.trajectory != "stationary" or tt.scheme not in ("none", "continuous"):
+    if not is_paper_case(sc):
         return None
     lat = math.radians(sc.world.latitude_deg)
     C_n0 = frames.rot_z(math.radians(sc.world.heading_deg)) @ frames.rot_axis(
@@ -471,6 +493,46 @@ class SampleSource(Protocol):
         ...
 
 
+class Prefetch:
+    """A sample source read one chunk ahead by a background thread (same calls, same order).
+
+    While the navigator integrates chunk ``i``, the thread generates chunk ``i + 1``; the
+    compiled kernels release the GIL, so on two cores generation and navigation overlap.
+    The chunk sizes are those :func:`navigate` asks for (``chunk``, the last one shorter),
+    so the source sees exactly the calls it would see without the thread.
+
+    Parameters
+    ----------
+    source : SampleSource
+    n, chunk : int
+        Samples in all and per chunk.
+    """
+
+    def __init__(self, source: SampleSource, n: int, chunk: int) -> None:
+        self._source = source
+        self._sizes = [min(chunk, n - s) for s in range(0, n, chunk)]
+        self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="rins-samples")
+        self._next: Future[Any] | None = None
+        self._submit()
+
+    def _submit(self) -> None:
+        self._next = (self._pool.submit(self._source.next, self._sizes.pop(0))
+                      if self._sizes else None)
+
+    def next(self, m: int) -> Any:
+        """The next chunk (``m`` must be the size :func:`navigate` asks for)."""
+        assert self._next is not None
+        out = self._next.result()
+        if out.k.shape[0] != m:  # pragma: no cover - programming error of a caller
+            raise ValueError(f"prefetched {out.k.shape[0]} samples, asked for {m}")
+        self._submit()
+        return out
+
+    def close(self) -> None:
+        """Stop the thread (a chunk under way is finished and dropped)."""
+        self._pool.shutdown(wait=True, cancel_futures=True)
+
+
 ProgressFn = Callable[[int, int], None]
 """A progress callback ``(done, total)``."""
 
@@ -486,7 +548,8 @@ def navigate(scenario: Scenario, world: World, n: int, source: SampleSource,
              timing_s: dict[str, float] | None = None, open_loop: bool = True,
              keep_rows: bool = True, on_rows: Callable[[NavErrors], None] | None = None,
              on_filter: Callable[[Rows], None] | None = None,
-             sensor_truth: dict[str, Any] | None = None) -> OfflineResult:
+             sensor_truth: dict[str, Any] | None = None,
+             prefetch: bool = False) -> OfflineResult:
     """Navigate ``n`` IMU samples and compare them with the truth and the paper's views.
 
     The samples and encoder readings are pushed, chunk by chunk and in order, into the
@@ -530,11 +593,36 @@ def navigate(scenario: Scenario, world: World, n: int, source: SampleSource,
     sensor_truth : dict, optional
         The run's turn-on sensor errors (:func:`rins_sim.world.imu_model.draw_unit`), put
         beside the filter's estimates in the summary.
+    prefetch : bool
+        Read ``source`` one chunk ahead in a background thread (:class:`Prefetch`; the
+        result does not depend on it). The caller makes ``source``, ``world`` and
+        ``truth_at`` safe to share (e.g. :meth:`BodyMotion.prepare`).
 
     Returns
     -------
     OfflineResult
     """
+    ahead = Prefetch(source, n, chunk) if prefetch and n > 0 else None
+    try:
+        return _navigate(scenario, world, n, source if ahead is None else ahead, encoder,
+                         truth_at, scenario_path=scenario_path, overrides=overrides,
+                         chunk=chunk, progress=progress, timing_s=timing_s,
+                         open_loop=open_loop, keep_rows=keep_rows, on_rows=on_rows,
+                         on_filter=on_filter, sensor_truth=sensor_truth)
+    finally:
+        if ahead is not None:
+            ahead.close()
+
+
+def _navigate(scenario: Scenario, world: World, n: int, source: SampleSource,
+              encoder: EncoderSource | None, truth_at: TruthAt, *,
+              scenario_path: str | None, overrides: tuple[str, ...], chunk: int,
+              progress: ProgressFn | None, timing_s: dict[str, float] | None,
+              open_loop: bool, keep_rows: bool,
+              on_rows: Callable[[NavErrors], None] | None,
+              on_filter: Callable[[Rows], None] | None,
+              sensor_truth: dict[str, Any] | None) -> OfflineResult:
+    """:func:`navigate` without the prefetching."""
     t_start = time.perf_counter()
     sc = scenario
     check_offline(sc)
@@ -663,7 +751,10 @@ def run_offline(scenario: Scenario, *, scenario_path: str | None = None,
                 overrides: tuple[str, ...] = (), chunk: int = CHUNK,
                 progress: ProgressFn | None = None, open_loop: bool = True,
                 keep_rows: bool = True, on_rows: Callable[[NavErrors], None] | None = None,
-                on_filter: Callable[[Rows], None] | None = None) -> OfflineResult:
+                on_filter: Callable[[Rows], None] | None = None,
+                threads: int = 2,
+                truth_memo: dict[tuple[int, int], tuple[FloatArray, FloatArray]] | None = None
+                ) -> OfflineResult:
     """Run a scenario through the core: simulate, navigate, compare (module docstring).
 
     Parameters
@@ -682,6 +773,14 @@ def run_offline(scenario: Scenario, *, scenario_path: str | None = None,
         Also compute the paper's open-loop view (see :func:`navigate`).
     keep_rows, on_rows, on_filter
         See :func:`navigate` (``rins sim`` writes the rows as they come, keeping none).
+    threads : int
+        2: generate the next chunk of samples while the current one is navigated, and
+        evaluate the error-free samples in two halves at once (:class:`Prefetch`,
+        :attr:`rins_sim.world.imu_model.SensorTruth.threads`); 1: everything in this thread
+        (e.g. a campaign's worker processes). The result does not depend on it.
+    truth_memo : dict, optional
+        The error-free samples shared by the runs of one truth
+        (:class:`rins_sim.world.simulate.ImuStream`; the result does not depend on it).
 
     Returns
     -------
@@ -698,14 +797,20 @@ def run_offline(scenario: Scenario, *, scenario_path: str | None = None,
     world = World.from_scenario(sc)
     encoder = SimEncoder(sc, world) if sc.nav.mode == "rins" else None
     dt = 1.0 / sc.imu.rate_hz
+    prefetch = threads >= 2
+    world.sensor.threads = min(world.sensor.threads, threads)
+    if prefetch:  # the truth is then read from two threads: build it up front
+        world.body.prepare(sc.n_imu_samples * dt + 1.0)
 
     def truth_at(k: NDArray[np.int64]) -> tuple[FloatArray, FloatArray, FloatArray,
                                                  FloatArray, FloatArray]:
         tr = world.truth(k * dt)
         return tr.C_nb, tr.v_n, tr.lat_rad, tr.lon_rad, tr.h_m
 
-    return navigate(sc, world, sc.n_imu_samples, ImuStream(sc, world), encoder, truth_at,
+    return navigate(sc, world, sc.n_imu_samples, ImuStream(sc, world, truth_memo), encoder,
+                    truth_at,
                     scenario_path=scenario_path, overrides=overrides, chunk=chunk,
                     progress=progress, timing_s={"generation": time.perf_counter() - t_start},
                     open_loop=open_loop, keep_rows=keep_rows, on_rows=on_rows,
-                    on_filter=on_filter, sensor_truth=draw_unit(sc.imu))
+                    on_filter=on_filter, sensor_truth=draw_unit(sc.imu),
+                    prefetch=prefetch)

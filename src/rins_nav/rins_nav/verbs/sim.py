@@ -2,10 +2,13 @@
 
 ::
 
-    rins sim --params FILE [--set section.name=value ...] [--duration S] --out DIR
+    rins sim --params FILE [FILE ...] [--set section.name=value ...] [--duration S]
+             [--open-loop] --out DIR
 
 writes ``DIR/summary.json`` and ``DIR/errors.csv``; the computation is
-:func:`rins_nav.core.offline.run_offline`.
+:func:`rins_nav.core.offline.run_offline`. The paper's open-loop view (``open_loop`` in the
+summary) is computed for a paper case or with ``--open-loop``
+(:func:`rins_nav.core.offline.wants_open_loop`); elsewhere the summary has ``null`` there.
 """
 
 from __future__ import annotations
@@ -21,6 +24,7 @@ from rins_nav.core.offline import (
     FilterCsv,
     check_offline,
     run_offline,
+    wants_open_loop,
 )
 from rins_nav.verbs import paths, scenario_args
 from rins_nav.verbs.progress import Progress
@@ -30,10 +34,16 @@ from rins_sim.world.scenario import load_scenario
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Declare the options of ``rins sim``."""
     parser.add_argument("--params", required=True, metavar="FILE", type=paths.path_arg,
-                        help="scenario file (ROS 2 parameter-file YAML)")
+                        nargs="+",
+                        help="scenario file (ROS 2 parameter-file YAML); several are merged "
+                             "in order (e.g. a scenario, then an IMU preset)")
     scenario_args.add_scenario_arguments(parser, "turntable.rate_dps=36.0")
     parser.add_argument("--out", required=True, metavar="DIR", type=paths.path_arg,
                         help="output directory for summary.json and errors.csv")
+    parser.add_argument("--open-loop", action="store_true",
+                        help="also compute the paper's open-loop view (computed by default "
+                             "only for a paper case: stationary, IMU fixed or turning about "
+                             "one axis)")
     parser.add_argument("--no-progress", action="store_true",
                         help="do not show the progress bar")
 
@@ -61,8 +71,9 @@ def run(args: argparse.Namespace) -> int:
             if scenario.nav.filter != "none" else None)
     bar = Progress("rins sim", enabled=not args.no_progress)
     try:
-        result = run_offline(scenario, scenario_path=str(args.params),
+        result = run_offline(scenario, scenario_path=" ".join(map(str, args.params)),
                              overrides=tuple(overrides), progress=bar.update,
+                             open_loop=wants_open_loop(scenario, args.open_loop),
                              keep_rows=False, on_rows=csv.write,
                              on_filter=None if fcsv is None else fcsv.write)
     finally:

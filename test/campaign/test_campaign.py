@@ -47,7 +47,7 @@ def _assert_same_store(a: Path, b: Path) -> None:
         x, y = da[v].values, db[v].values
         assert x.dtype == y.dtype and x.shape == y.shape, v
         assert np.array_equal(x.view(np.uint8), y.view(np.uint8)), f"{v} differs"
-    assert not np.isnan(da["error"].values).any()
+    assert not np.isnan(da["error"].values[..., :9]).any()  # nees_nav: NaN without a filter
 
 
 @pytest.fixture(scope="module")
@@ -60,7 +60,7 @@ def reference(tmp_path_factory) -> Path:
 
 def test_store_opens_with_xarray_and_holds_the_statistics(reference):
     ds = xr.open_zarr(reference / store.STORE_NAME)
-    assert dict(ds["error"].sizes) == {"cell": 3, "run": 5, "time": 21, "channel": 9}
+    assert dict(ds["error"].sizes) == {"cell": 3, "run": 5, "time": 21, "channel": 10}
     assert list(ds["cell"].values) == ["cins", "scheme=continuous", "scheme=reversing"]
     assert ds.attrs["seed"] == 1 and "dask" in ds.attrs["versions"]
     assert "/**/imu:" in ds.attrs["scenario"]
@@ -87,7 +87,7 @@ def test_run_i_is_rins_sim_with_imu_run_i(reference):
     ds = store.open_dataset(reference / store.STORE_NAME)
     res = run_offline(plan.cells[2].run_scenario(3), open_loop=False)
     e = res.errors
-    np.testing.assert_array_equal(ds["error"].values[2, 3],
+    np.testing.assert_array_equal(ds["error"].values[2, 3, :, :9],
                                   np.concatenate([e.attitude_rad, e.velocity_mps,
                                                   e.position_m], axis=1))
     # common random numbers: the same unit in every cell, another unit in another run
@@ -95,6 +95,32 @@ def test_run_i_is_rins_sim_with_imu_run_i(reference):
     assert all(np.array_equal(u, units[0]) for u in units)
     assert not np.array_equal(units[0], draw_unit(plan.cells[0].run_scenario(4).imu)
                               ["gyro_bias_dph"])
+
+
+def test_filter_consistency_over_a_campaign(tmp_path):
+    """The filter in a campaign (turn-on biases drawn per run, white noise, rate random walk;
+    1 Hz fixes): the ensemble mean of ``nees_nav`` stays in its chi-square 95 % band for at
+    least 90 % of the stamps, in CINS and RINS cells alike (campaign.json, index.html)."""
+    sets = ["imu.gyro_scale_factor_sigma_ppm=[0.0, 0.0, 0.0]",
+            "imu.accel_scale_factor_sigma_ppm=[0.0, 0.0, 0.0]",
+            "imu.gyro_misalignment_sigma_ppm=[0.0, 0.0, 0.0, 0.0, 0.0, 0.0]",
+            "imu.accel_misalignment_sigma_ppm=[0.0, 0.0, 0.0, 0.0, 0.0, 0.0]",
+            "imu.gyro_bias_instability_dph=0.0", "imu.accel_bias_instability_mps2=0.0",
+            "nav.filter=ekf", "nav.fix_rate_hz=1.0", "nav.fix_sigma_m=1.0",
+            "nav.filter_attitude_sigma_deg=[0.0001, 0.0001, 0.0001]",
+            "nav.filter_velocity_sigma_mps=0.0001", "nav.filter_position_sigma_m=0.0001",
+            "imu.rate_hz=50.0", "turntable.encoder_rate_hz=50.0"]
+    args = ["campaign", *FILES, "--duration", "60", "--runs", "24", "--workers", "0",
+            "--no-progress", "--out", str(tmp_path / "c")]
+    for s in sets:
+        args += ["--set", s]
+    assert cli.main(args) == 0
+    summary = json.loads((tmp_path / "c" / "campaign.json").read_text())
+    cons = {r["cell"]: r for r in summary["filter_consistency"]}
+    assert set(cons) == {"cins", "rins"}
+    for r in cons.values():
+        assert r["states"] == 9 and r["inside"] >= 0.9, r
+    assert "Filter consistency" in (tmp_path / "c" / "index.html").read_text()
 
 
 def test_seed_sequences_of_a_run():

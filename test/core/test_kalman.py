@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from rins_nav.core.kalman import alignment_theory, nees, triad
+from rins_nav.core.kalman import alignment_theory, chi2_band, nees, triad
 from rins_nav.core.offline import run_offline
 from rins_sim.errors import ConfigError
 from rins_sim.world import frames
@@ -131,15 +131,6 @@ def test_without_filter_nothing_changes():
 # -- consistency --------------------------------------------------------------------------
 
 
-def _chi2_bounds(dof: int, p: float = 0.95) -> tuple[float, float]:
-    """Two-sided chi-square quantiles (Wilson-Hilferty; accurate to a fraction of a % here)."""
-    z = 1.959963984540054 if p == 0.95 else None
-    a = 2.0 / (9.0 * dof)
-    lo = dof * (1.0 - a - z * math.sqrt(a)) ** 3
-    hi = dof * (1.0 - a + z * math.sqrt(a)) ** 3
-    return lo, hi
-
-
 def test_filter_covariance_matches_the_ensemble_nees():
     """Over N runs (turn-on biases drawn per run, white noise; the model the filter assumes)
     the average NEES of the 15 states lies inside the chi-square 95 % band for >= 90 % of
@@ -163,7 +154,7 @@ def test_filter_covariance_matches_the_ensemble_nees():
                             b_true[None] - r.filter_est], axis=1)
         values.append(nees(e[1:], r.filter_cov[1:]))
     mean = np.mean(values, axis=0)
-    lo, hi = _chi2_bounds(15 * n_runs)
+    lo, hi = chi2_band(15 * n_runs)
     inside = np.mean((mean >= lo / n_runs) & (mean <= hi / n_runs))
     assert inside >= 0.9, (inside, mean.min(), mean.max(), lo / n_runs, hi / n_runs)
 

@@ -28,6 +28,7 @@ import numpy as np
 
 from rins_nav.campaign import store
 from rins_nav.campaign.plan import CampaignPlan, Cell
+from rins_nav.core.kalman import nees
 from rins_nav.core.offline import run_offline
 from rins_sim.errors import ConfigError
 from rins_sim.world.simulate import truth_key
@@ -58,15 +59,30 @@ def _truth_memo(sc: Any) -> dict[tuple[int, int], tuple[np.ndarray, np.ndarray]]
 
 
 def run_errors(cell: Cell, run: int) -> np.ndarray:
-    """Errors of run ``run`` of one cell at the output stamps, shape (T, 9) (rad, m/s, m).
+    """Channels of run ``run`` of one cell at the output stamps, shape (T, 10).
 
+    The errors (rad, m/s, m) and ``nees_nav`` (:data:`rins_nav.campaign.plan.CHANNELS`).
     One thread per worker (``threads=1``: the workers have the cores); the cell's
     error-free samples are computed by its first run in this process and reused.
     """
     sc = cell.run_scenario(run)
     res = run_offline(sc, open_loop=False, threads=1, truth_memo=_truth_memo(sc))
     e = res.errors
-    return np.concatenate([e.attitude_rad, e.velocity_mps, e.position_m], axis=1)
+    err = np.concatenate([e.attitude_rad, e.velocity_mps, e.position_m], axis=1)
+    return np.concatenate([err, nees_nav(err, res.filter_cov, sc)[:, None]], axis=1)
+
+
+def nees_nav(err: np.ndarray, cov: np.ndarray | None, sc: Any) -> np.ndarray:
+    """NEES per degree of freedom of the navigation states (NaN without a filter).
+
+    ``nav.vertical_channel: fixed`` holds the down velocity and height: those two states
+    are left out (7 degrees of freedom, else 9).
+    """
+    if cov is None:
+        return np.full(err.shape[0], np.nan)
+    keep = [0, 1, 2, 3, 4, 6, 7] if sc.nav.vertical_channel == "fixed" else list(range(9))
+    sub = cov[:, keep][:, :, keep]
+    return nees(err[:, keep], sub) / len(keep)
 
 
 def run_batch(path: str, cells: Sequence[Cell], runs: Sequence[int]) -> dict[str, Any]:

@@ -15,6 +15,7 @@ import numpy as np
 
 from rins_nav.campaign import store
 from rins_nav.campaign.plan import CHANNELS, CampaignPlan
+from rins_nav.core.kalman import chi2_band
 from rins_nav.report import figures as rfig
 from rins_nav.report.html import CSS, esc
 
@@ -134,6 +135,28 @@ def final_table_text(summary: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
+def filter_consistency(ds: Any, plan: CampaignPlan) -> list[dict[str, Any]]:
+    """Per filtered cell: the ensemble mean of ``nees_nav`` against its chi-square band.
+
+    A consistent filter keeps the mean NEES per degree of freedom of ``R`` runs of ``k``
+    states inside ``chi2_band(R k) / (R k)`` for about 95 % of the stamps (the first, the
+    known initial state, left out).
+    """
+    mean = np.asarray(ds["mean"].sel(channel="nees_nav").values)  # (cell, time)
+    out = []
+    for i, c in enumerate(plan.cells):
+        m = mean[i, 1:]
+        if not np.all(np.isfinite(m)):
+            continue
+        k = 7 if c.run_scenario(0).nav.vertical_channel == "fixed" else 9
+        lo, hi = chi2_band(plan.runs * k)
+        lo, hi = lo / (plan.runs * k), hi / (plan.runs * k)
+        out.append({"cell": c.name, "states": k, "band": [lo, hi],
+                    "inside": float(np.mean((m >= lo) & (m <= hi))),
+                    "mean_nees_final": float(m[-1])})
+    return out
+
+
 def write_outputs(out: Path, plan: CampaignPlan, result: dict[str, Any], *, computed: int,
                   wall_s: float) -> dict[str, Any]:
     """Write campaign.json, the figures and index.html; returns the summary."""
@@ -160,6 +183,9 @@ def write_outputs(out: Path, plan: CampaignPlan, result: dict[str, Any], *, comp
         "final": _final_rows(plan, result["final"]),
         "figures": [p.name for p in figs] + [CEP_FIGURE],
     }
+    cons = filter_consistency(ds, plan)
+    if cons:
+        summary["filter_consistency"] = cons
     (out / JSON_NAME).write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
     (out / HTML_NAME).write_text(render(summary), encoding="utf-8")
     return summary
@@ -194,6 +220,13 @@ def render(summary: dict[str, Any]) -> str:
         "<table><tr><th>cell</th><th>mode</th><th>CEP50 [m]</th><th>CEP95 [m]</th>"
         "<th>att RMS N [deg]</th><th>E [deg]</th><th>D [deg]</th><th>vel RMS N [m/s]</th>"
         "<th>E [m/s]</th></tr>" + rows + "</table>",
+        *([] if not summary.get("filter_consistency") else [
+            "<h2>Filter consistency</h2><p>Mean NEES per degree of freedom of the navigation "
+            "states over the runs against the chi-square 95 % band: "
+            + "; ".join(f"{esc(r['cell'])}: inside for {100.0 * r['inside']:.0f} % of the "
+                        f"stamps (band {r['band'][0]:.2f} to {r['band'][1]:.2f}, final "
+                        f"{r['mean_nees_final']:.2f})"
+                        for r in summary["filter_consistency"]) + ".</p>"]),
         "<h2>Fan charts and CEP over time</h2>",
         "<p>Median and the 68 % and 95 % bands of each magnitude over the runs, the CINS "
         "reference (blue) beside each cell (red).</p>", figs,

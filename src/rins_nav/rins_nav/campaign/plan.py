@@ -27,10 +27,13 @@ CINS_OVERRIDES: tuple[str, ...] = ("turntable.scheme=none", "turntable.start_ang
 """What makes any scenario the CINS reference: the IMU fixed to the body."""
 
 CHANNELS: tuple[str, ...] = ("att_n", "att_e", "att_d", "vel_n", "vel_e", "vel_d",
-                             "pos_n", "pos_e", "pos_d")
-"""Error channels of the store: attitude [rad], velocity [m/s], position [m], NED."""
+                             "pos_n", "pos_e", "pos_d", "nees_nav")
+"""Channels of the store: the errors, attitude [rad], velocity [m/s], position [m], NED;
+then ``nees_nav``, the normalized estimation error squared of the navigation states per
+degree of freedom, ``e^T P^-1 e / dof`` with the filter's covariance ``P`` (``nav.filter:
+ekf``; NaN without a filter): its ensemble mean is 1 for a consistent filter."""
 
-CHANNEL_UNITS: tuple[str, ...] = ("rad",) * 3 + ("m/s",) * 3 + ("m",) * 3
+CHANNEL_UNITS: tuple[str, ...] = ("rad",) * 3 + ("m/s",) * 3 + ("m",) * 3 + ("1",)
 """SI unit of each channel."""
 
 

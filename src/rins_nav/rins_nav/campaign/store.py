@@ -4,7 +4,8 @@ Layout (Zarr format 2, consolidated metadata; ``xarray.open_zarr(DIR / "campaign
 
 ``error`` (cell, run, time, channel) float64
     Full-mechanization error of every run at every output stamp (:data:`CHANNELS`; rad,
-    m/s, m), one chunk per (cell, run), so workers never share a chunk. NaN until written.
+    m/s, m; and the filter's ``nees_nav``, NaN without a filter), one chunk per (cell, run),
+    so workers never share a chunk. NaN until written.
 ``done`` (run,) uint8
     1 once every cell of the run is written (written after its errors): ``--resume``
     computes the runs still at 0.

@@ -639,6 +639,18 @@ def _patch_last(st: NavStates, nav: Navigator) -> None:
     st.lat_rad[-1], st.lon_rad[-1], st.h_m[-1] = nav.position
 
 
+def chi2_band(dof: int) -> tuple[float, float]:
+    """Two-sided 95 % quantiles of a chi-square distribution with ``dof`` degrees of freedom.
+
+    The Wilson-Hilferty approximation (cube root of chi-square / dof nearly normal), within
+    a fraction of a percent of the exact quantiles from a few tens of degrees of freedom: the
+    band of the mean NEES of ``N`` runs of ``k`` states is ``chi2_band(N k) / N``.
+    """
+    z = 1.959963984540054
+    a = 2.0 / (9.0 * dof)
+    return (dof * (1.0 - a - z * math.sqrt(a)) ** 3, dof * (1.0 - a + z * math.sqrt(a)) ** 3)
+
+
 def nees(err: ArrayLike, P: ArrayLike) -> FloatArray:
     """Normalized estimation error squared ``e^T P^-1 e`` of each row.
 

@@ -30,7 +30,7 @@ from typing import Any
 
 import numpy as np
 
-from rins_nav.core.kalman import alignment_theory, nees
+from rins_nav.core.kalman import alignment_theory, chi2_band, nees
 from rins_nav.core.offline import run_offline
 from rins_nav.report import figures, html
 from rins_sim.world.earth import WGS84_OMEGA_IE_RPS
@@ -153,13 +153,6 @@ def self_calibration(config_dir: Path, latitude_deg: float, quick: bool,
                          "estimate": f["estimate"][name], "sigma": f["sigma"][name]})
         step(f"filter: self-calibration {slabel}")
     return recs, series
-
-
-def chi2_band(dof: int) -> tuple[float, float]:
-    """Two-sided 95 % chi-square quantiles (Wilson-Hilferty approximation)."""
-    z = 1.959963984540054
-    a = 2.0 / (9.0 * dof)
-    return (dof * (1.0 - a - z * math.sqrt(a)) ** 3, dof * (1.0 - a + z * math.sqrt(a)) ** 3)
 
 
 def consistency(config_dir: Path, latitude_deg: float, quick: bool,

@@ -339,3 +339,23 @@ def test_body_velocity_aiding_bounds_the_velocity_error_of_a_ship():
     v_free = np.linalg.norm(free.final.velocity_mps[0, :2])
     v_kf = np.linalg.norm(r.final.velocity_mps[0, :2])
     assert v_kf < 0.2 < v_free, (v_kf, v_free)
+
+
+def test_decimated_propagation_changes_the_result_by_a_stated_amount():
+    """Covariance steps at 10 Hz (the default) against one step per IMU sample (100 Hz), on
+    a two-axis table turning at 36 and 18 deg/s: every sigma within 0.1 %, the estimates
+    within 0.01 sigma. At 1 Hz the sigmas are off by a few % (the check can fail)."""
+    def run(hz: float):
+        r = run_offline(scenario(
+            "shared.duration_s=600.0", "imu.rate_hz=100.0", "turntable.encoder_rate_hz=100.0",
+            "nav.zupt=always", "nav.zupt_sigma_mps=0.001", "nav.fix_rate_hz=1.0",
+            "nav.fix_sigma_m=1.0", "nav.output_rate_hz=1.0", f"nav.filter_propagation_hz={hz}",
+            "turntable.scheme=two_axis", "turntable.inner_rate_dps=18.0"), open_loop=False)
+        return np.sqrt(np.diagonal(r.filter_cov, axis1=1, axis2=2)), r.filter_est
+
+    s_ref, e_ref = run(100.0)
+    s_10, e_10 = run(10.0)
+    s_1, _ = run(1.0)
+    assert np.max(np.abs(s_10 / s_ref - 1.0)) < 1e-3
+    assert np.max(np.abs(e_10 - e_ref) / s_ref[:, 9:15]) < 0.01
+    assert np.max(np.abs(s_1 / s_ref - 1.0)) > 1e-2

@@ -33,6 +33,9 @@ What it owns
   integrated once a reading *after* its stamp has arrived (or the grid's last reading has).
 * **The navigator**: :class:`rins_nav.core.mechanization.Navigator` built from the config
   (mode, sample kind of ``imu.output``, table axes, Earth model, corrections, initial state).
+* **The filter** (``nav.filter: ekf``): :class:`rins_nav.core.kalman.ErrorStateFilter`
+  around the navigator: alignment, updates at its epochs, feedback; its estimates and
+  covariance ride on the rows. Fixes from a topic come by :meth:`StreamNavigator.push_fix`.
 * **Rows.** States at the output rows (grid: ``k = round(j imu_rate / output_rate)`` and the
   last sample; stamps: the first sample at or after each ``t0 + j / output_rate``) and, where
   a truth is known for the row (pushed as messages or as arrays), the errors

@@ -17,9 +17,8 @@ Writes into ``--out`` (default ``runs/report``)::
     long_endurance.{png,csv,md}          with --long: the ship for hours (rins_nav.report.long)
 
 ``--quick`` shortens every run to 60 s (six revolutions) and thins the sweep, for tests.
-``--long`` adds the long-endurance section (``--long-hours``, default 6 h: the section's runs
-keep a whole run's encoder track in memory until the streaming core replaces run_offline's
-internals; then ``--long-hours 72``).
+``--long`` adds the long-endurance section (``--long-hours``, default 72 h: its 20 runs
+take about six minutes on a shared two-core machine, in constant memory).
 """
 
 from __future__ import annotations

@@ -13,9 +13,8 @@ vertical channel ``fixed`` at sea level, Earth rotation on; IMU and encoder at
   with the ship's own turning and the table's motion).
 
 The table gives the horizontal position error at 1, 24 and 72 h (those within the run) and
-at the end, and the heading error. Memory: :func:`rins_nav.core.offline.run_offline` keeps the
-encoder track of a whole run, so the default length is :data:`DEFAULT_HOURS`; 72 h needs the
-streaming core (then ``--long-hours 72``).
+at the end, and the heading error. The default length is the 72 h of :data:`DEFAULT_HOURS`
+(the runs stream in constant memory; the section took 345 s on a shared two-core machine).
 """
 
 from __future__ import annotations
@@ -36,7 +35,7 @@ from rins_sim.world.scenario import Scenario, load_scenario
 LONG_RATE_HZ = 20.0
 """IMU and encoder rate of the long runs [Hz] (ship motion below 0.2 Hz, table moves of
 9 deg/s: 0.45 deg per sample, which the table-aided step integrates exactly)."""
-DEFAULT_HOURS = 6.0
+DEFAULT_HOURS = 72.0
 """Default length of the long runs [h]."""
 MARKS_H: tuple[float, ...] = (1.0, 24.0, 72.0)
 """Times of the table [h]."""

@@ -3,7 +3,8 @@
 Each duration runs as a fresh ``rins sim`` process (the real verb: rows written to
 ``errors.csv`` as they are computed), so the peak resident set size of that process is the
 run's; the figures are printed side by side with the cost per simulated hour, which should
-not grow with the duration::
+not grow with the duration, and the CPU time of the process (both threads; on a shared
+machine the wall time depends on what else runs, the CPU time much less)::
 
     . tools/env.sh
     python benchmarks/bench_long.py                      # 1 h and 72 h, the ship (below)
@@ -36,15 +37,19 @@ def run(params: list[str], hours: float, sets: list[str], out: Path) -> dict:
            str(hours * 3600.0), "--out", str(out), "--no-progress"]
     for s in sets:
         cmd += ["--set", s]
-    before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+    ru0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    before = ru0.ru_maxrss
     t0 = time.perf_counter()
     proc = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT)
     wall = time.perf_counter() - t0
     if proc.returncode != 0:
         raise SystemExit(f"rins sim failed: {proc.stderr.strip()}")
-    peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+    ru1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    peak = ru1.ru_maxrss
+    cpu = (ru1.ru_utime + ru1.ru_stime) - (ru0.ru_utime + ru0.ru_stime)
     summary = json.loads((out / "summary.json").read_text())
-    return {"hours": hours, "wall_s": wall, "peak_rss_mb": max(peak, before) / 1024.0,
+    return {"hours": hours, "wall_s": wall, "cpu_s": cpu,
+            "peak_rss_mb": max(peak, before) / 1024.0,
             "rows": summary["samples"]["output_rows"], "samples": summary["samples"]["imu"],
             "csv_mb": (out / "errors.csv").stat().st_size / 1e6,
             "final_pos_m": sum(x * x for x in summary["final"]["position_error_m"]) ** 0.5}
@@ -70,7 +75,8 @@ def main(argv: list[str] | None = None) -> int:
             rows.append(run(args.params, h, sets, Path(tmp) / f"h{h:g}"))
             r = rows[-1]
             print(f"{h:6g} h: {r['samples']:>11,} samples, {r['rows']:>9,} rows, "
-                  f"{r['wall_s']:7.1f} s ({r['wall_s'] / h:5.2f} s per simulated hour), "
+                  f"{r['wall_s']:7.1f} s ({r['wall_s'] / h:5.2f} s per simulated hour; "
+                  f"CPU {r['cpu_s']:.1f} s), "
                   f"peak RSS {r['peak_rss_mb']:6.0f} MB, errors.csv {r['csv_mb']:.1f} MB, "
                   f"final position error {r['final_pos_m']:.3e} m", flush=True)
     if len(rows) > 1:

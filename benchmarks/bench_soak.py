@@ -62,6 +62,8 @@ def _proc_nodes(parent: int) -> dict[int, str]:
             cmd = [c.decode() for c in (d / "cmdline").read_bytes().split(b"\0") if c]
         except (OSError, ValueError, IndexError):
             continue
+        if not cmd:  # a zombie (exited, not yet reaped) has no command line
+            continue
         exe = next((Path(c).name for c in cmd if "/lib/rins_" in c), Path(cmd[0]).name)
         if exe == "rins" and "record" in cmd:
             exe = "recorder"

@@ -675,6 +675,20 @@ def nees(err: ArrayLike, P: ArrayLike) -> FloatArray:
 
 
 @njit(cache=True)
+def _matmul(a: FloatArray, b: FloatArray) -> FloatArray:  # pragma: no cover - compiled
+    """``a @ b`` of square matrices, summed in index order (no BLAS in the kernels)."""
+    n = a.shape[0]
+    out = np.zeros((n, n))
+    for i in range(n):
+        for j in range(n):
+            s = 0.0
+            for k in range(n):
+                s += a[i, k] * b[k, j]
+            out[i, j] = s
+    return out
+
+
+@njit(cache=True)
 def _propagate_cov(c_ns: FloatArray, w_s: FloatArray, f_s: FloatArray, dt: float, lat: float,
                    h: float, v: FloatArray, om: float, g: float, r_n: float, r_e: float,
                    q: FloatArray, P: FloatArray) -> None:  # pragma: no cover - compiled
@@ -764,22 +778,13 @@ def _propagate_cov(c_ns: FloatArray, w_s: FloatArray, f_s: FloatArray, dt: float
         F[r0 + 2, c0 + 1] -= x
     F[5, 8] += 2.0 * g / math.sqrt(rm * re)
     # Phi = I + F dt + (F dt)^2 / 2
-    phi = np.zeros((n, n))
+    phi = _matmul(F, F)
     for i in range(n):
         for j in range(n):
-            s = 0.0
-            for k in range(n):
-                s += F[i, k] * F[k, j]
-            phi[i, j] = F[i, j] * dt + 0.5 * s * dt * dt
+            phi[i, j] = F[i, j] * dt + 0.5 * phi[i, j] * dt * dt
         phi[i, i] += 1.0
     # P = Phi P Phi^T + (Phi Q Phi^T + Q) dt / 2
-    tmp = np.zeros((n, n))
-    for i in range(n):
-        for j in range(n):
-            s = 0.0
-            for k in range(n):
-                s += phi[i, k] * P[k, j]
-            tmp[i, j] = s
+    tmp = _matmul(phi, P)
     out = np.zeros((n, n))
     for i in range(n):
         for j in range(i, n):

@@ -242,16 +242,5 @@ def _html(md: str) -> str:
              "filter can estimate on a stationary base without and with rotation; and its "
              "covariance against the ensemble of its errors.</p>",
              '<figure><img src="filter.png" alt="filter"></figure>']
-    chunk: list[str] = []
-    for ln in md.splitlines()[2:]:
-        if ln.startswith("### ") or ln.startswith("- "):
-            if chunk:
-                parts.append(html._md_table_to_html("\n".join(chunk)))
-                chunk = []
-            parts.append(f"<h3>{html.esc(ln[4:])}</h3>" if ln.startswith("### ")
-                         else f"<p>{html.esc(ln[2:])}</p>")
-        elif ln.strip():
-            chunk.append(ln)
-    if chunk:
-        parts.append(html._md_table_to_html("\n".join(chunk)))
+    parts += html.md_blocks_to_html(md.splitlines()[2:])
     return "\n".join(parts)

@@ -125,6 +125,24 @@ def _figure(f: Mapping[str, str]) -> str:
             f"<span class='small'>The paper: {esc(f['text'])}</span></figcaption></figure>")
 
 
+def md_blocks_to_html(lines: list[str]) -> list[str]:
+    """A section's Markdown as HTML: ``### `` headings, ``- `` paragraphs, pipe tables."""
+    parts: list[str] = []
+    chunk: list[str] = []
+    for ln in lines:
+        if ln.startswith("### ") or ln.startswith("- "):
+            if chunk:
+                parts.append(_md_table_to_html("\n".join(chunk)))
+                chunk = []
+            parts.append(f"<h3>{esc(ln[4:])}</h3>" if ln.startswith("### ")
+                         else f"<p>{esc(ln[2:])}</p>")
+        elif ln.strip():
+            chunk.append(ln)
+    if chunk:
+        parts.append(_md_table_to_html("\n".join(chunk)))
+    return parts
+
+
 def _md_table_to_html(md: str) -> str:
     """The simple pipe tables of the sweep summary, as HTML (plus trailing paragraphs)."""
     lines = [ln for ln in md.splitlines()]

@@ -211,20 +211,5 @@ def _html(md: str, hours: float) -> str:
              "a CINS and with four schemes; then the navigation-grade preset reduced to one "
              "error to show what each scheme cannot modulate.</p>",
              '<figure><img src="long_endurance.png" alt="long endurance"></figure>']
-    chunk: list[str] = []
-    for ln in md.splitlines()[2:]:
-        if ln.startswith("### "):
-            if chunk:
-                parts.append(html._md_table_to_html("\n".join(chunk)))
-                chunk = []
-            parts.append(f"<h3>{html.esc(ln[4:])}</h3>")
-        elif ln.startswith("- "):
-            if chunk:
-                parts.append(html._md_table_to_html("\n".join(chunk)))
-                chunk = []
-            parts.append(f"<p>{html.esc(ln[2:])}</p>")
-        else:
-            chunk.append(ln)
-    if chunk:
-        parts.append(html._md_table_to_html("\n".join(chunk)))
+    parts += html.md_blocks_to_html(md.splitlines()[2:])
     return "\n".join(parts)

@@ -204,7 +204,7 @@ def _alive(p: psutil.Process) -> bool:
 
 
 def test_resume_after_sigint_computes_only_the_missing_runs(tmp_path):
-    runs = 30
+    runs = 120  # enough work left after the third run for the interrupt to land
     out = tmp_path / "camp"
     cmd = [sys.executable, "-m", "rins_nav.cli", "campaign", *FILES, *SMALL, "--runs",
            str(runs), "--workers", "1", "--out", str(out)]

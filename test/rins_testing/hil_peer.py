@@ -170,7 +170,11 @@ def main(argv: list[str] | None = None) -> int:
             while ie < s.enc_ns.shape[0] and s.enc_ns[ie] <= s.imu_ns[i]:
                 publish_encoder(ie)
                 ie += 1
-            while jf < s.fix_ns.shape[0] and s.fix_ns[jf] <= s.imu_ns[i]:
+            # fixes one second ahead of the IMU stream: this driver publishes much faster than
+            # real time, and DDS does not order deliveries across topics, so a fix sent
+            # with its IMU stamp could reach the node seconds after that epoch (a paced
+            # receiver's latency is what the core's late-fix test covers)
+            while jf < s.fix_ns.shape[0] and s.fix_ns[jf] <= s.imu_ns[i] + 1_000_000_000:
                 publish_fix(jf)
                 jf += 1
             sec, nsec = divmod(int(s.imu_ns[i]), 1_000_000_000)

@@ -204,11 +204,13 @@ def _alive(p: psutil.Process) -> bool:
 
 
 def test_resume_after_sigint_computes_only_the_missing_runs(tmp_path):
-    runs = 120  # enough work left after the third run for the interrupt to land
+    runs = 40
     out = tmp_path / "camp"
     cmd = [sys.executable, "-m", "rins_nav.cli", "campaign", *FILES, *SMALL, "--runs",
            str(runs), "--workers", "1", "--out", str(out)]
-    cmd = [c if c != "20" else "60" for c in cmd]  # longer runs: time to interrupt
+    # 600 s runs (about half a second each): after the third one there is work left for
+    # the interrupt to land, however fast the runs have become
+    cmd = [c if c != "20" else "600" for c in cmd]
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     path = out / store.STORE_NAME
     deadline = time.monotonic() + DEADLINE_S
@@ -233,7 +235,7 @@ def test_resume_after_sigint_computes_only_the_missing_runs(tmp_path):
     assert not [c for c in alive if _alive(c)], alive
     done_before = int(store.done_runs(path).sum())
     assert 3 <= done_before < runs
-    long = [a if a != "20" else "60" for a in SMALL]
+    long = [a if a != "20" else "600" for a in SMALL]
     args = ["campaign", *FILES, *long, "--runs", str(runs), "--out", str(out),
             "--workers", "0"]
     assert cli.main([*args, "--resume"]) == 0

@@ -78,13 +78,6 @@ FloatArray = NDArray[np.float64]
 DEG = math.pi / 180.0
 DPH = DEG / 3600.0  # deg/h -> rad/s
 
-STATE_NAMES: tuple[str, ...] = (
-    "psi_n", "psi_e", "psi_d", "dv_n", "dv_e", "dv_d", "dr_n", "dr_e", "dr_d",
-    "bg_x", "bg_y", "bg_z", "ba_x", "ba_y", "ba_z", "kg_x", "kg_y", "kg_z",
-    "ka_x", "ka_y", "ka_z",
-)
-"""Names of the error states (the first ``n_states`` apply)."""
-STATE_SETS = (15, 21)
 TRACK_KEEP = 64
 """Covariance-step ends remembered for late fixes (6.4 s at 10 Hz)."""
 PSI, DV, DR, BG, BA, KG, KA = (slice(3 * i, 3 * i + 3) for i in range(7))
@@ -366,7 +359,6 @@ class FilterSummary:
     fix: int = 0
     velocity: int = 0
     aligned_at_s: float | None = None
-    coarse_C_nb: FloatArray | None = None
 
 
 class ErrorStateFilter:
@@ -378,19 +370,15 @@ class ErrorStateFilter:
     aiding : Aiding
     axes : ndarray, shape (m, 3)
         Table axes (empty for a CINS).
-    lat0_rad : float
-        Latitude of the alignment.
     """
 
-    def __init__(self, cfg: FilterConfig, aiding: Aiding, axes: FloatArray,
-                 lat0_rad: float) -> None:
+    def __init__(self, cfg: FilterConfig, aiding: Aiding, axes: FloatArray) -> None:
         self.cfg = cfg
         self.aiding = aiding
         n = cfg.n_states
         self.n = n
         self.P = np.diag(cfg.p0_sigma ** 2)
         self.bias = np.zeros(12)  # b_g, b_a [SI], k_g, k_a [1]: the compensation
-        self.lat0_rad = lat0_rad
         self._aligner = _Aligner(axes) if cfg.align_s > 0.0 else None
         self._step_s = cfg.update_period_s / cfg.substeps
         self._sub = 0  # sub-steps closed so far
@@ -408,11 +396,6 @@ class ErrorStateFilter:
     def aligning(self) -> bool:
         """Coarse alignment still running (the filter has not started)."""
         return self._aligner is not None
-
-    @property
-    def sigma(self) -> FloatArray:
-        """Standard deviations of the error states (SI), shape (n_states,)."""
-        return np.sqrt(np.maximum(np.diag(self.P), 0.0))
 
     def estimates(self) -> FloatArray:
         """The sensor-error compensation in use: b_g, b_a (and k_g, k_a), SI."""
@@ -519,7 +502,6 @@ class ErrorStateFilter:
         nav.set_attitude(c_nb, np.zeros(3))
         _patch_last(st, nav)
         self.summary.aligned_at_s = t_s
-        self.summary.coarse_C_nb = c_nb
         # initial attitude uncertainty of the coarse alignment: tilt from the accelerometer
         # biases, heading from the east gyro bias (fixed IMU; conservative on a table)
         g = float(earth.normal_gravity_mps2(lat, nav.position[2]))

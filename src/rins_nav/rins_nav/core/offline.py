@@ -239,9 +239,8 @@ class OfflineResult:
                 p_csv.write_text("\n".join(self.csv_rows()) + "\n", encoding="utf-8")
             if self.filter_est is not None and self.filter_cov is not None \
                     and self.t_s is not None:
-                table = filter_table(self.t_s, self.filter_est, self.filter_cov) + 0.0
-                lines = [",".join(filter_columns(self.filter_cov.shape[-1]))]
-                lines += [",".join(map(repr, r)) for r in table.tolist()]
+                lines = [",".join(filter_columns(self.filter_cov.shape[-1])),
+                         *filter_csv_lines(self.t_s, self.filter_est, self.filter_cov)]
                 (d / FILTER_FILE).write_text("\n".join(lines) + "\n", encoding="utf-8")
         except OSError as exc:
             raise ConfigError(f"--out {d}: cannot write the results: {exc.strerror or exc}"
@@ -253,6 +252,12 @@ def csv_lines(e: NavErrors) -> list[str]:
     """Lines of ``errors.csv`` for some rows (floats by ``repr``, shortest round trip)."""
     data = np.concatenate([e.t_s[:, None], e.attitude_rad, e.velocity_mps, e.position_m],
                           axis=1) + 0.0  # + 0.0 turns -0.0 into 0.0
+    return [",".join(map(repr, r)) for r in data.tolist()]
+
+
+def filter_csv_lines(t_s: FloatArray, est: FloatArray, cov: FloatArray) -> list[str]:
+    """Lines of ``filter.csv`` for some rows (:func:`rins_nav.core.kalman.filter_table`)."""
+    data = filter_table(t_s, est, cov) + 0.0  # + 0.0 turns -0.0 into 0.0
     return [",".join(map(repr, r)) for r in data.tolist()]
 
 
@@ -316,8 +321,7 @@ class FilterCsv(CsvFile):
         """Append the rows' filter values (rows without a filter are skipped)."""
         if rows.filter_est is None or rows.filter_cov is None or not len(rows):
             return
-        data = filter_table(rows.t_s, rows.filter_est, rows.filter_cov) + 0.0
-        self.write_lines([",".join(map(repr, r)) for r in data.tolist()])
+        self.write_lines(filter_csv_lines(rows.t_s, rows.filter_est, rows.filter_cov))
 
 
 # ---------------------------------------------------------------------------------------------

@@ -436,11 +436,11 @@ class _Ring:
 
     def extend(self, values: Int64Array) -> None:
         """Add values (the oldest are overwritten once full)."""
-        v = np.asarray(values, dtype=np.int64)[-self._a.shape[0]:]
         cap = self._a.shape[0]
-        idx = (self._n + np.arange(v.shape[0])) % cap
-        self._a[idx] = v
-        self._n += int(np.asarray(values).shape[0])
+        every = np.asarray(values, dtype=np.int64)
+        v = every[-cap:]
+        self._a[(self._n + every.shape[0] - v.shape[0] + np.arange(v.shape[0])) % cap] = v
+        self._n += int(every.shape[0])
 
     def values(self) -> Int64Array:
         """The values kept (in no particular order)."""
@@ -994,7 +994,7 @@ class StreamNavigator:
                 aiding = Aiding(fix=self._fix_from_topic, velocity=aiding.velocity)
             self.filter = ErrorStateFilter(self.cfg.filter, aiding,
                                            self.cfg.axis_units if self.cfg.rins
-                                           else np.zeros((0, 3)), ini.lat_rad)
+                                           else np.zeros((0, 3)))
             fe, fc = self.filter.estimates()[None], self.filter.P[None].copy()
         if is_row:
             self._emit(Rows(np.array([key]), np.array([stamp]), np.array([t]),

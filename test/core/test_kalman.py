@@ -210,7 +210,7 @@ def test_message_by_message_with_the_filter_equals_rins_sim(case, fix_source):
         g = SampleGrid(sc.world.epoch_s, sc.imu.rate_hz)
         for e in range(2, 9, 2):
             t = e * 0.5
-            msgs.append(("fix", g.stamp_ns(int(round(t * 100))), source(e, t)))
+            msgs.append(("fix", g.stamp_ns(int(round(t * 100))), source(e, t)[0]))
         order = {"fix": 0, "truth": 1, "imu": 2, "enc": 3}
         msgs.sort(key=lambda m: (m[1], order[m[0]]))
     rng = np.random.default_rng(1)
@@ -245,7 +245,10 @@ def test_message_by_message_with_the_filter_equals_rins_sim(case, fix_source):
 def test_late_fixes_are_used_against_the_solution_at_their_stamps():
     """Fixes from a receiver with 0.3 s of latency arrive after their epoch: each is used at
     the next epoch, compared with the solution at its own stamp. At 10 m/s a fix compared
-    with the current solution would be 10 m off; the run stays at the fixes' accuracy."""
+    with the current solution would be 10 m off; the run stays at the fixes' accuracy.
+    Fixes 1.7 s late (after the next fix's epoch, so two are pending at once, as when a
+    driver's topics are delivered out of order) are all used too; fixes older than the
+    filter's remembered solution are dropped and counted."""
     from rins_nav.core.stream import StreamConfig, StreamNavigator
     from rins_sim.world.grid import SampleGrid
     from rins_testing.fuzz_stream import sim_messages
@@ -263,7 +266,7 @@ def test_late_fixes_are_used_against_the_solution_at_their_stamps():
 
     def run(delay_s: float):
         fixes = [("fix", g.stamp_ns(100 * e) + int(delay_s * 1e9), (g.stamp_ns(100 * e),
-                  *source(e, float(e)))) for e in range(1, 11)]
+                  *source(e, float(e))[0])) for e in range(1, 11)]
         order = {"fix": 0, "truth": 1, "imu": 2, "enc": 3}
         core = StreamNavigator(StreamConfig.from_scenario(sc, world))
         for kind, _, p in sorted(msgs + fixes, key=lambda m: (m[1], order[m[0]])):
@@ -277,13 +280,19 @@ def test_late_fixes_are_used_against_the_solution_at_their_stamps():
                 core.push_truth(_, *p)
             core.poll(0)
         rows = list(core.take_errors())
-        return core.filter.summary.fix, rows[-1].errors.position_m[-1]
+        fs = core.filter.summary
+        return fs.fix, fs.fix_dropped, rows[-1].errors.position_m[-1]
 
-    n_on, pos_on = run(0.0)
-    n_late, pos_late = run(0.3)
-    assert n_on == 10 and n_late == 9  # the last fix arrives after the run
-    assert np.linalg.norm(pos_on) < 1.5 and np.linalg.norm(pos_late) < 1.5, (pos_on, pos_late)
-    assert np.linalg.norm(pos_late - pos_on) < 1.0
+    n_on, lost_on, pos_on = run(0.0)
+    n_late, lost_late, pos_late = run(0.3)
+    n_later, lost_later, pos_later = run(1.7)
+    assert (n_on, n_late, n_later) == (10, 9, 8)  # the last fixes arrive after the run
+    assert lost_on == lost_late == lost_later == 0
+    for pos in (pos_on, pos_late, pos_later):
+        assert np.linalg.norm(pos) < 1.5, pos
+        assert np.linalg.norm(pos - pos_on) < 1.0, (pos, pos_on)
+    n_old, lost_old, _ = run(8.0)  # older than the remembered solution (6.4 s)
+    assert (n_old, lost_old) == (0, 2), (n_old, lost_old)
 
 
 # -- more states, outages, body velocity ---------------------------------------------------

@@ -200,9 +200,12 @@ FILTER_SETTINGS = """\
 
 def test_nav_node_filter_on_a_foreign_drivers_gnss_fixes(ros_node, spawn, tmp_path):
     """The filter on hardware topics: the driver also publishes ``sensor_msgs/NavSatFix`` on
-    ``gnss/fix`` at 1 Hz (1 m noise); the node uses every fix (its /diagnostics say so),
-    publishes ``nav/filter``, and its position error stays at the fixes' accuracy while the
-    same node without fixes drifts away."""
+    ``gnss/fix`` at 1 Hz (1 m noise); the node accounts for every fix on its /diagnostics
+    (used, or dropped when it arrived after the solution the filter remembers: this driver
+    publishes far faster than real time, and under load DDS delivers some fixes seconds of
+    stamps after the IMU samples of their epoch), uses most of them, publishes
+    ``nav/filter``, and its position error stays at the fixes' accuracy while the same node
+    without fixes drifts away."""
     from diagnostic_msgs.msg import DiagnosticArray
 
     from rins_msgs.msg import FilterState
@@ -232,8 +235,13 @@ def test_nav_node_filter_on_a_foreign_drivers_gnss_fixes(ros_node, spawn, tmp_pa
     try:
         spin_until(ros_node, lambda: peer.poll() is not None, 240.0, what="the driver")
         assert peer.returncode == 0, peer.stdout.read()
-        spin_until(ros_node, lambda: int(diag.get("/hilf/nav", {}).get("filter_fixes", -1))
+
+        def fixes(kind: str) -> int:
+            return int(diag.get("/hilf/nav", {}).get(kind, -1))
+
+        spin_until(ros_node, lambda: fixes("filter_fixes") + fixes("filter_fixes_dropped")
                    >= n_fix - 1, 60.0, what=lambda: str(diag.get("/hilf/nav")))
+        assert fixes("filter_fixes") >= n_fix // 2, diag.get("/hilf/nav")
     finally:
         nav.terminate()
         nav_out = nav.communicate(timeout=30)[0]

@@ -163,20 +163,22 @@ def main(argv: list[str] | None = None) -> int:
                                                          float(h))
             pub_fix.publish(fix)
 
+        # the fixes first, acknowledged before the IMU stream starts: this driver publishes
+        # much faster than real time, and a fix sent with its IMU stamp could reach the
+        # node's callback many seconds (of stamps) after its epoch; even so, under load
+        # some are handed to the callback late (the test accounts for them; a paced
+        # receiver's latency is what the core's late-fix test covers)
+        for j in range(s.fix_ns.shape[0]):
+            publish_fix(j)
+        if not pub_fix.wait_for_all_acked(Duration(seconds=max(1.0, deadline - time.monotonic()))):
+            print("TIMEOUT: fixes not acknowledged", flush=True)
+            return 1
         ie = 0
-        jf = 0
         for i in range(s.imu_ns.shape[0]):
             # encoder readings up to this IMU stamp first, as a driver stream would interleave
             while ie < s.enc_ns.shape[0] and s.enc_ns[ie] <= s.imu_ns[i]:
                 publish_encoder(ie)
                 ie += 1
-            # fixes one second ahead of the IMU stream: this driver publishes much faster than
-            # real time, and DDS does not order deliveries across topics, so a fix sent
-            # with its IMU stamp could reach the node seconds after that epoch (a paced
-            # receiver's latency is what the core's late-fix test covers)
-            while jf < s.fix_ns.shape[0] and s.fix_ns[jf] <= s.imu_ns[i] + 1_000_000_000:
-                publish_fix(jf)
-                jf += 1
             sec, nsec = divmod(int(s.imu_ns[i]), 1_000_000_000)
             imu.header.stamp.sec, imu.header.stamp.nanosec = sec, nsec
             w, f = s.omega_is_s[i], s.f_s[i]

@@ -202,9 +202,9 @@ class Aiding:
     Attributes
     ----------
     fix : callable or None
-        ``fix(e, t_rel_s) -> (lat_rad, lon_rad, h_m)`` (taken at ``t_rel_s``) or
-        ``(lat_rad, lon_rad, h_m, t_fix_s)`` (taken earlier, at ``t_fix_s``: a fix that
-        arrived late), or None.
+        ``fix(e, t_rel_s) -> [fix, ...]``: the fixes to use at epoch ``e`` (none, one, or
+        several that arrived late), each ``(lat_rad, lon_rad, h_m)`` (taken at ``t_rel_s``)
+        or ``(lat_rad, lon_rad, h_m, t_fix_s)`` (taken at ``t_fix_s``), or None.
     velocity : callable or None
         ``velocity(e, t_rel_s) -> v_b`` [m/s], shape (3,), or None.
     """
@@ -225,7 +225,10 @@ class Aiding:
                 tr = world.truth(np.array([t_s]))
                 return float(tr.lat_rad[0]), float(tr.lon_rad[0]), float(tr.h_m[0])
 
-            fix = FixSensor(position_true, cfg.fix_sigma_m, key).at
+            sensor = FixSensor(position_true, cfg.fix_sigma_m, key)
+
+            def fix(e: int, t_s: float) -> list[tuple[float, ...]]:
+                return [sensor.at(e, t_s)]
         if cfg.velocity_every:
             def velocity_true(t_s: float) -> FloatArray:
                 tr = world.truth(np.array([t_s]))
@@ -234,7 +237,7 @@ class Aiding:
             vel = VelocitySensor(velocity_true, cfg.velocity_sigma_mps, key).at
         return cls(fix=fix, velocity=vel)
 
-    fix: Callable[[int, float], tuple[float, float, float] | None] | None = None
+    fix: Callable[[int, float], list[tuple[float, ...]]] | None = None
     velocity: Callable[[int, float], FloatArray | None] | None = None
 
 
@@ -357,6 +360,7 @@ class FilterSummary:
     epochs: int = 0
     zupt: int = 0
     fix: int = 0
+    fix_dropped: int = 0
     velocity: int = 0
     aligned_at_s: float | None = None
 
@@ -565,15 +569,19 @@ class ErrorStateFilter:
             rs += [cfg.zupt_sigma_mps ** 2] * 3
             s.zupt += 1
         o0, o1 = cfg.fix_outage_s
-        if (cfg.fix_every and e % cfg.fix_every == 0 and self.aiding.fix is not None
-                and not (o0 < t_s <= o1)):
-            fix = self.aiding.fix(e, t_s)
-            if fix is not None:
+        if cfg.fix_every and e % cfg.fix_every == 0 and self.aiding.fix is not None:
+            for fix in self.aiding.fix(e, t_s):
+                t_fix = fix[3] if len(fix) > 3 else t_s
+                if o0 < t_fix <= o1:
+                    continue  # taken during the outage: not seen
                 lat, lon, hh = nav.position
-                if len(fix) > 3 and abs(t_s - fix[3]) > 1e-6:
+                if abs(t_s - t_fix) > 1e-6:
                     # a late fix: against the solution at its own stamp (the position error
-                    # changes little over the delay)
-                    lat, lon, hh = self._position_at(fix[3])
+                    # changes little over the delay); older than the remembered track: lost
+                    if not self._track or t_fix < self._track[0][0] - 1e-9:
+                        s.fix_dropped += 1
+                        continue
+                    lat, lon, hh = self._position_at(t_fix)
                 dr = earth.ned_offset_m(fix[0], fix[1], fix[2], lat, lon, hh)
                 h = np.zeros((3, self.n))
                 h[:, DR] = np.eye(3)
@@ -847,6 +855,6 @@ def filter_summary(est: FloatArray, cov: FloatArray, truth: dict[str, Any] | Non
         out["true_turn_on"] = {c: float(v) for c, v in zip(names, true, strict=True)}
     if counts is not None:
         out["updates"] = {"epochs": counts.epochs, "zupt": counts.zupt, "fix": counts.fix,
-                          "velocity": counts.velocity}
+                          "fix_dropped": counts.fix_dropped, "velocity": counts.velocity}
         out["aligned_at_s"] = counts.aligned_at_s
     return out

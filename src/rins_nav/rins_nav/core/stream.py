@@ -46,8 +46,8 @@ Everything is pure numpy (no rclpy); the clock for the waiting policy is the cal
 
 from __future__ import annotations
 
+import bisect
 import math
-from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -579,7 +579,7 @@ class StreamNavigator:
         self._blocked_on = ""
         self.latencies_ns = _Ring(LATENCY_KEEP)
         self.filter: ErrorStateFilter | None = None
-        self._fixes: deque[tuple[float, float, float, float]] = deque(maxlen=FIXES_KEEP)
+        self._fixes: list[tuple[int, float, float, float]] = []  # stamp [ns] order
         if not cfg.rins and self.grid:
             self._start(np.zeros(0), None)
 
@@ -697,31 +697,28 @@ class StreamNavigator:
                  ) -> Reject | None:
         """Take one position fix (``sensor_msgs/NavSatFix``) for the filter.
 
-        The filter uses, at each epoch whose fixes are due, the newest fix stamped within
-        the last fix interval (``1 / fix_rate_hz``, and not yet used); a fix that arrives
-        after its epoch was processed (a receiver's latency) is used at the next epoch,
-        against the solution at its own stamp. Fixes older than that are dropped.
+        Every fix is used once, at the first epoch whose fixes are due (every
+        ``1 / fix_rate_hz``) at or after both its stamp and its arrival, against the
+        solution at its own stamp (a receiver's latency, or delivery out of order with the
+        IMU). A fix older than the solution the filter remembers (``TRACK_KEEP`` steps) is
+        dropped and counted (``FilterSummary.fix_dropped``).
         """
         if not _finite((lat_rad, lon_rad, h_m)):
             return self._reject("non_finite", f"fix stamped {stamp_ns} ns")
-        if self.grid:
-            t = (int(stamp_ns) - self.imu_grid.stamp_ns(0)) * 1e-9
-        elif self._t0_ns is not None:
-            t = (int(stamp_ns) - self._t0_ns) * 1e-9
-        else:
-            return None  # before the first IMU sample: nothing to aid yet
-        self._fixes.append((t, float(lat_rad), float(lon_rad), float(h_m)))
+        bisect.insort(self._fixes, (int(stamp_ns), float(lat_rad), float(lon_rad), float(h_m)))
+        if len(self._fixes) > FIXES_KEEP:  # fixes far ahead of the IMU stream
+            del self._fixes[0]
+            if self.filter is not None:
+                self.filter.summary.fix_dropped += 1
         return None
 
-    def _fix_from_topic(self, e: int, t_s: float) -> tuple[float, float, float, float] | None:
-        f = self.cfg.filter
-        period = f.update_period_s * max(f.fix_every, 1) if f is not None else 1.0
-        best = None
-        while self._fixes and self._fixes[0][0] <= t_s + 1e-9:
-            fx = self._fixes.popleft()
-            if fx[0] > t_s - period - 1e-9:
-                best = fx
-        return None if best is None else (best[1], best[2], best[3], best[0])
+    def _fix_from_topic(self, e: int, t_s: float) -> list[tuple[float, ...]]:
+        """The fixes stamped up to epoch time ``t_s`` [s] (taken from the list)."""
+        t0_ns = self.imu_grid.stamp_ns(0) if self.grid else self._t0_ns
+        n = bisect.bisect_right(self._fixes, (t0_ns + int(round(t_s * 1e9)) + 1,))
+        due = [(lat, lon, h, (k - t0_ns) * 1e-9) for k, lat, lon, h in self._fixes[:n]]
+        del self._fixes[:n]
+        return due
 
     # -- input: encoder --------------------------------------------------------------------
     def push_encoder(self, stamp_ns: int, angles_rad: Sequence[float],

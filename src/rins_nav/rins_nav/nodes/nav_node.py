@@ -349,6 +349,7 @@ class NavNode(Node):
         if self.core.filter is not None:
             fs = self.core.filter.summary
             vals.update({"filter_epochs": fs.epochs, "filter_fixes": fs.fix,
+                         "filter_fixes_dropped": fs.fix_dropped,
                          "filter_zupt": fs.zupt, "filter_velocity": fs.velocity,
                          "filter_aligning": self.core.filter.aligning})
         return vals

@@ -210,3 +210,22 @@ def test_wrapped_encoder_angles_are_unwrapped_causally():
                                atol=1e-12)
     np.testing.assert_allclose(last.position_m[-1], ref.final.position_m[0], rtol=1e-6,
                                atol=1e-9)
+
+
+@pytest.mark.parametrize("imu_hz, out_hz, duration_s", [
+    (200.0, 10.0, 3.0), (200.0, 7.0, 3.1), (100.0, 33.0, 1.0), (250.0, 250.0, 0.5),
+    (1000.0, 3.0, 2.0)])
+def test_row_tests_equal_the_output_indices(imu_hz, out_hz, duration_s):
+    """Both row tests of the grid (a block of samples, and one truth sample) pick exactly
+    the output indices and the last sample, for rates that do and do not divide."""
+    sc = load_scenario("config/default.yaml", [
+        f"shared.duration_s={duration_s}", f"imu.rate_hz={imu_hz}",
+        f"turntable.encoder_rate_hz={imu_hz}", f"nav.output_rate_hz={out_hz}"])
+    cfg = StreamConfig.from_scenario(sc)
+    core = StreamNavigator(cfg)
+    n = int(cfg.n_imu)
+    want = np.union1d(cfg.output_indices(), [n])
+    k = np.arange(n + 1, dtype=np.int64)
+    blocks = np.concatenate([core._is_row(b) for b in np.array_split(k, 7)])
+    assert np.array_equal(np.nonzero(blocks)[0], want)
+    assert [i for i in range(n + 1) if core._is_row_index(i)] == want.tolist()

@@ -833,7 +833,7 @@ class StreamNavigator:
             self._truth_seen[k % TRUTH_SEEN_WINDOW] = k
             self._truth_max = max(self._truth_max, k)
             key = k
-            if not self._is_row(np.array([k]))[0]:
+            if not self._is_row_index(k):
                 return None  # not an output row
         else:
             key = int(stamp_ns)
@@ -1110,19 +1110,28 @@ class StreamNavigator:
         return m
 
     def _is_row(self, k: Int64Array) -> NDArray[np.bool_]:
-        """Grid: which samples are output rows (:func:`output_indices` and the last sample).
+        """Grid: which samples ``k`` (ascending) are rows (output indices and the last).
 
         Computed from the index (``k = rint(j step)`` for an integer ``j``), so a run of any
         length costs no memory for its row list.
         """
         n = int(self.cfg.n_imu or 0)
-        j0 = np.rint(k / self._step)
-        hit = k == n
-        for d in (-1.0, 0.0, 1.0):
-            j = j0 + d
-            ok = (j >= 0) & (j <= self._j_max)
-            hit |= ok & (np.minimum(np.rint(j * self._step), n).astype(np.int64) == k)
-        return hit
+        j = np.arange(max(math.floor(k[0] / self._step) - 1, 0),
+                      min(math.ceil(k[-1] / self._step) + 1, self._j_max) + 1)
+        rows = np.minimum(np.rint(j * self._step), n).astype(np.int64)
+        if n >= k[0]:
+            rows = np.append(rows, n)
+        at = np.minimum(np.searchsorted(rows, k), rows.shape[0] - 1)
+        return rows[at] == k
+
+    def _is_row_index(self, k: int) -> bool:
+        """:meth:`_is_row` of one sample index (the same arithmetic in Python floats)."""
+        n = int(self.cfg.n_imu or 0)
+        if k == n:
+            return True
+        j0 = round(k / self._step)
+        return any(0 <= j <= self._j_max and min(round(j * self._step), n) == k
+                   for j in (j0 - 1, j0, j0 + 1))
 
     def _emit(self, rows: Rows) -> None:
         self.counters.rows += len(rows)

@@ -52,9 +52,12 @@ __all__ = ["REJECT_KINDS", "NavNode", "main"]
 FIX_INPUT_TOPIC = "gnss/fix"
 """Position fixes for the filter (``sensor_msgs/NavSatFix``; ``nav.fix_source: topic``)."""
 
-BATCH_S = 0.001
+BATCH_S = 0.005
 """Shortest interval between two integrations [s] (wall clock); samples that arrive in
-between are integrated together by a timer of that period."""
+between are integrated together by a timer of that period. An integration call costs about
+0.4 ms of Python whatever its length, so at 10x real time (5000 messages/s) a 1 ms batch
+spent 70-100 us per message and a 5 ms one 25-40 us; 5 ms is far below the output period
+(100 ms at 10 Hz), and a sample that arrives after a quiet interval is integrated at once."""
 BATCH_NS = int(BATCH_S * 1e9)
 
 

@@ -16,6 +16,7 @@ COMMANDS: dict[str, str] = {
     "info": "rins_nav.bag.info",
     "recover": "rins_nav.bag.recover",
     "export": "rins_nav.bag.export",
+    "trajectory": "rins_nav.bag.trajectory",
 }
 
 

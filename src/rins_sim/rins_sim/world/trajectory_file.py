@@ -37,7 +37,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from rins_sim.errors import ConfigError
-from rins_sim.world import earth
+from rins_sim.world import earth, frames
 from rins_sim.world.body_motion import BodyMotion, BodyState, _dradii, euler_dcm_and_rate
 from rins_sim.world.earth import EarthModel
 
@@ -124,10 +124,27 @@ def read_trajectory_csv(path: str | Path) -> TrajectorySamples:
                           f"{MIN_SAMPLES}")
     a = np.array(rows)
     ln = np.array(lines, dtype=np.int64)
-    return _check(p, a, ln)
+    return check_trajectory(str(p), a, ln)
 
 
-def _check(p: Path, a: FloatArray, ln: NDArray[np.int64]) -> TrajectorySamples:
+def check_trajectory(source: str, a: FloatArray, ln: NDArray[np.int64]) -> TrajectorySamples:
+    """Check trajectory samples (the module docstring's rules) and convert them.
+
+    Parameters
+    ----------
+    source : str
+        Where they come from, the prefix of every error (a file, or a bag and topic).
+    a : ndarray, shape (n, 7)
+        Columns of :data:`HEADER` (degrees, metres, seconds).
+    ln : ndarray of int, shape (n,)
+        Line (or message) number of each sample, named in errors.
+
+    Raises
+    ------
+    ConfigError
+        ``<source>:<line>: <what is wrong>``.
+    """
+    p = source
     t = a[:, 0]
     dt = np.diff(t)
     bad = np.flatnonzero(~(dt > 0.0))
@@ -190,12 +207,9 @@ def write_trajectory_csv(path: str | Path, t_s: ArrayLike, state: BodyState) -> 
     Path
     """
     t = np.asarray(t_s, dtype=float)
-    C = state.C_nb
-    roll = np.arctan2(C[:, 2, 1], C[:, 2, 2])
-    pitch = -np.arcsin(np.clip(C[:, 2, 0], -1.0, 1.0))
-    yaw = np.arctan2(C[:, 1, 0], C[:, 0, 0])
-    cols = np.stack([t, np.rad2deg(state.lat_rad), np.rad2deg(state.lon_rad), state.h_m,
-                     np.rad2deg(roll), np.rad2deg(pitch), np.rad2deg(yaw)], axis=1) + 0.0
+    rpy_deg = np.rad2deg(frames.dcm_to_euler(state.C_nb))
+    cols = np.column_stack([t, np.rad2deg(state.lat_rad), np.rad2deg(state.lon_rad),
+                            state.h_m, rpy_deg]) + 0.0
     out = Path(path)
     try:
         out.write_text(HEADER + "\n" + "\n".join(",".join(map(repr, r)) for r in cols.tolist())

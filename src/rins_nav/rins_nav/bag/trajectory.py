@@ -1,0 +1,143 @@
+"""``rins bag trajectory BAG --topic TOPIC --out FILE``: a pose topic as a trajectory file.
+
+Turns the poses a vehicle recorded (``nav_msgs/Odometry`` or ``geometry_msgs/PoseStamped``)
+into the CSV of ``shared.trajectory: file`` (:mod:`rins_sim.world.trajectory_file`), so that a
+recorded drive, voyage or flight can be replayed through any IMU and rotation scheme.
+
+Frames (REP 103 and 105): the pose is that of the body (x forward, y left, z up) in a fixed
+local East-North-Up frame whose origin is ``--origin LAT_DEG,LON_DEG,H_M`` (WGS-84). That is
+the frame of rins's own ``nav/odometry`` (origin at the run's start position), so for a bag
+that holds a rins scenario the origin defaults to the scenario's start position. Times are
+the messages' ``header.stamp`` (the trajectory starts at the first). Each pose is turned into
+latitude, longitude, height and the ZYX Euler angles of the body (FRD) relative to NED
+(:meth:`rins_sim.world.enu.LocalEnu.ned_from_odometry_pose`).
+
+The samples are checked with the trajectory file's own rules before anything is written
+(time increasing, 1 Hz or faster, no NaN, no impossible acceleration or rate, latitude and
+pitch limits); an error names the bag, the topic and the message number (1-based).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from rins_sim.errors import BagError, ConfigError
+
+HELP = "a pose topic (Odometry or PoseStamped) as a trajectory CSV for trajectory: file"
+TYPES = ("nav_msgs/msg/Odometry", "geometry_msgs/msg/PoseStamped")
+"""Message types whose poses can be read."""
+
+
+def bag_trajectory(bag_path: str | Path, topic: str, out: str | Path,
+                   origin: tuple[float, float, float] | None = None) -> tuple[Path, int]:
+    """Write the trajectory CSV of a pose topic; return ``(file, samples)``.
+
+    Parameters
+    ----------
+    bag_path : str or Path
+        Bag directory.
+    topic : str
+        A topic of one of :data:`TYPES`.
+    out : str or Path
+        The CSV to write.
+    origin : (lat_deg, lon_deg, h_m), optional
+        Origin of the local ENU frame of the poses; default: the start position of the
+        scenario stored in the bag.
+
+    Raises
+    ------
+    BagError
+        For a bad bag, an unknown topic or one of another type, no origin, or samples the
+        trajectory rules refuse (naming the message).
+    """
+    from rins_nav.bag.reader import open_bag
+    from rins_sim.world import frames
+    from rins_sim.world.body_motion import BodyState
+    from rins_sim.world.enu import LocalEnu
+    from rins_sim.world.scenario import scenario_from_text
+    from rins_sim.world.trajectory_file import MIN_SAMPLES, check_trajectory, write_trajectory_csv
+
+    with open_bag(bag_path) as bag:
+        info = bag.require(topic)
+        if info.msgtype not in TYPES:
+            raise BagError(f"{bag_path}: topic {topic} is {info.msgtype}; a trajectory is "
+                           f"read from {' or '.join(TYPES)}")
+        if origin is None:
+            if bag.scenario_yaml is None:
+                raise BagError(f"{bag_path}: no scenario stored in the bag, so no origin for "
+                               "the poses' local ENU frame: give --origin LAT_DEG,LON_DEG,H_M")
+            w = scenario_from_text(bag.scenario_yaml, f"{bag_path} (stored scenario)").world
+            origin = (w.latitude_deg, w.longitude_deg, w.height_m)
+        odometry = info.msgtype == TYPES[0]
+        _, datas = bag.raw(topic)
+        t_ns = np.zeros(len(datas), dtype=np.int64)
+        p_l = np.zeros((len(datas), 3))
+        q_wxyz = np.zeros((len(datas), 4))
+        for i, d in enumerate(datas):
+            msg = bag.deserialize(topic, d)
+            pose = msg.pose.pose if odometry else msg.pose
+            t_ns[i] = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+            p_l[i] = (pose.position.x, pose.position.y, pose.position.z)
+            o = pose.orientation
+            q_wxyz[i] = (o.w, o.x, o.y, o.z)
+    source = f"{bag_path} {topic} message"
+    if len(datas) < MIN_SAMPLES:
+        raise BagError(f"{bag_path}: {topic} has {len(datas)} messages; a trajectory needs at "
+                       f"least {MIN_SAMPLES}")
+    bad = np.flatnonzero(~np.all(np.isfinite(np.hstack([p_l, q_wxyz])), axis=1))
+    if bad.size:
+        raise BagError(f"{source}:{bad[0] + 1}: NaN or infinite pose")
+    norm = np.linalg.norm(q_wxyz, axis=1)
+    bad = np.flatnonzero(np.abs(norm - 1.0) > 1e-3)
+    if bad.size:
+        raise BagError(f"{source}:{bad[0] + 1}: orientation is not a unit quaternion "
+                       f"(norm {norm[bad[0]]:.6g})")
+    C_lf = frames.quat_to_dcm(q_wxyz / norm[:, None])
+    local = LocalEnu(math.radians(origin[0]), math.radians(origin[1]), float(origin[2]))
+    C_nb, lat, lon, h = local.ned_from_odometry_pose(p_l, C_lf)
+    rpy = np.rad2deg(frames.dcm_to_euler(C_nb))
+    t_s = (t_ns - t_ns[0]) * 1e-9
+    a = np.column_stack([t_s, np.rad2deg(lat), np.rad2deg(lon), h, rpy])
+    try:
+        check_trajectory(source, a, np.arange(1, len(datas) + 1, dtype=np.int64))
+    except ConfigError as exc:
+        raise BagError(str(exc)) from None
+    n = t_s.shape[0]
+    path = write_trajectory_csv(out, t_s, BodyState(C_nb, np.zeros((n, 3)), lat, lon, h))
+    return path, n
+
+
+def _origin(text: str) -> tuple[float, float, float]:
+    try:
+        lat, lon, h = (float(x) for x in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"{text!r}: expected LAT_DEG,LON_DEG,H_M (three numbers)") from None
+    if not (all(math.isfinite(v) for v in (lat, lon, h)) and abs(lat) <= 89.9
+            and abs(lon) <= 180.0):
+        raise argparse.ArgumentTypeError(f"{text!r}: latitude within +-89.9 deg, longitude "
+                                         "within +-180 deg, all finite")
+    return lat, lon, h
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Options of ``rins bag trajectory``."""
+    parser.add_argument("bag", type=Path, metavar="BAG", help="bag directory")
+    parser.add_argument("--topic", required=True, help=f"the pose topic ({', '.join(TYPES)})")
+    parser.add_argument("--out", "-o", type=Path, required=True, metavar="FILE",
+                        help="the trajectory CSV to write (shared.trajectory_file)")
+    parser.add_argument("--origin", type=_origin, metavar="LAT_DEG,LON_DEG,H_M",
+                        help="origin of the poses' local ENU frame (default: the start "
+                             "position of the scenario stored in the bag)")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``rins bag trajectory``; return the exit status."""
+    path, n = bag_trajectory(args.bag, args.topic, args.out, args.origin)
+    print(f"rins bag trajectory: {n} samples of {args.topic} -> {path}", file=sys.stderr)
+    return 0

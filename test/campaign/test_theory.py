@@ -97,3 +97,40 @@ def test_rins_bounds_a_modulated_random_bias():
     assert np.all(got <= bound * (1.0 + tol))
     assert np.max(np.abs(got - want)) < tol * bound
     assert got[-1] < 0.02 * sb * t[-1]  # CINS would be at sigma_b t
+
+
+# -- the campaign page's closed form (rins_nav.campaign.theory) ----------------------------
+
+def _magnitude_rms(e: np.ndarray) -> np.ndarray:
+    """Ensemble RMS of |attitude error| at each stamp, from (runs, time, 9) errors."""
+    return np.sqrt(np.mean(np.sum(e[:, :, 0:3] ** 2, axis=-1), axis=0))
+
+
+@pytest.mark.parametrize("case, dof", [
+    (["turntable.scheme=none", "imu.gyro_bias_sigma_dph=[40.0, 40.0, 40.0]",
+      "imu.gyro_arw_dpsh=0.5", "imu.gyro_bias_instability_dph=30.0",
+      "imu.gyro_bias_corr_time_s=20.0", "imu.gyro_rrw_dphpsh=200.0"], 3),
+    (["turntable.scheme=continuous", "turntable.rate_dps=36.0",
+      "imu.gyro_bias_sigma_dph=[40.0, 40.0, 40.0]",
+      "imu.gyro_scale_factor_sigma_ppm=[300.0, 300.0, 300.0]",
+      "imu.gyro_misalignment_sigma_ppm=[500.0, 500.0, 500.0, 500.0, 500.0, 500.0]",
+      "imu.gyro_arw_dpsh=0.5", "imu.gyro_bias_instability_dph=30.0",
+      "imu.gyro_bias_corr_time_s=20.0"], 1)], ids=["cins", "rins"])
+def test_the_pages_closed_form_equals_the_ensemble(case, dof):
+    """Every gyro error source of a population at once, fixed and turning at 36 deg/s: the
+    ensemble RMS of |attitude error| equals :func:`attitude_rms_theory` within four
+    sampling errors (``1 / sqrt(2 dof runs)``, dof the axes that carry the error), and the
+    closed form with the table's modulation left out (the same IMU fixed) does not."""
+    from rins_nav.campaign.theory import attitude_rms_theory
+
+    runs = 300
+    t, e = _ensemble(case, runs=runs)
+    plan = make_plan(load_scenario(None, BASE + case), runs, cins_reference=False)
+    got = _magnitude_rms(e)
+    want = attitude_rms_theory(plan.cells[0].scenario, t)
+    tol = 4.0 / math.sqrt(2.0 * dof * runs)
+    for j in (10, 30, 60):
+        assert abs(got[j] / want[j] - 1.0) < tol, (t[j], got[j], want[j], tol)
+    if dof == 1:  # the modulation matters: the fixed IMU's form fails the same test
+        fixed = load_scenario(None, BASE + [*case, "turntable.scheme=none"])
+        assert abs(attitude_rms_theory(fixed, t)[60] / got[60] - 1.0) > tol

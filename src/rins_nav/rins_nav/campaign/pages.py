@@ -24,6 +24,10 @@ plt = rfig.plt
 JSON_NAME = "campaign.json"
 HTML_NAME = "index.html"
 CEP_FIGURE = "cep.png"
+THEORY_FIGURE = "theory.png"
+THEORY_WINDOW_S = 600.0
+"""The ratio to the closed form is summarised over the stamps up to this time (the open-loop
+form's validity: short against the Schuler period; :mod:`rins_nav.campaign.theory`)."""
 _FAN_LABEL = {"attitude_rad": ("attitude", "|attitude error|"),
               "horizontal_velocity_mps": ("velocity", "horizontal velocity error"),
               "horizontal_position_m": ("position", "horizontal position error")}
@@ -91,6 +95,59 @@ def cep_figure(ds: Any, path: Path) -> Path:
     ax.set_ylabel(f"horizontal position error [{unit}]")
     ax.set_title("CEP50 (dashed) and CEP95 (solid) over time", fontsize=10)
     ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, ncol=2)
+    fig.tight_layout()
+    rfig._save(fig, path)
+    return path
+
+
+def attitude_theory(ds: Any, plan: CampaignPlan) -> list[dict[str, Any]]:
+    """Per cell without a filter: the ensemble RMS of ``|attitude error|`` and its closed form.
+
+    The ensemble value at each stamp is ``sqrt(rms_N^2 + rms_E^2 + rms_D^2)`` of the store;
+    the closed form is :func:`rins_nav.campaign.theory.attitude_rms_theory`. The ratio is
+    summarised (median, range) over the stamps after the first up to
+    :data:`THEORY_WINDOW_S`; its sampling error is about ``1 / sqrt(2 runs)`` or less.
+    """
+    from rins_nav.campaign.theory import attitude_rms_theory
+
+    t = np.asarray(ds["time"].values, dtype=float)
+    rms = np.asarray(ds["rms"].sel(channel=["att_n", "att_e", "att_d"]).values)  # (c, t, 3)
+    out = []
+    for i, c in enumerate(plan.cells):
+        if c.scenario.nav.filter != "none":
+            continue
+        ens = np.sqrt(np.sum(rms[i] ** 2, axis=-1))
+        theory = attitude_rms_theory(c.scenario, t)
+        w = (t > 0.0) & (t <= THEORY_WINDOW_S + 1e-9) & (theory > 0.0)
+        ratio = ens[w] / theory[w]
+        out.append({"cell": c.name, "t_s": t.tolist(), "ensemble_rad": ens.tolist(),
+                    "theory_rad": theory.tolist(),
+                    "ratio_median": float(np.median(ratio)) if ratio.size else None,
+                    "ratio_range": [float(ratio.min()), float(ratio.max())] if ratio.size
+                    else None, "window_s": THEORY_WINDOW_S,
+                    "sampling_error": 1.0 / math.sqrt(2.0 * plan.runs)})
+    return out
+
+
+def theory_figure(rows: list[dict[str, Any]], path: Path) -> Path:
+    """Ensemble RMS of ``|attitude error|`` (solid) against its closed form (dashed), log-log."""
+    fig, ax = plt.subplots(figsize=(8.0, 4.8), dpi=rfig.DPI)
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for i, r in enumerate(rows):
+        t = np.asarray(r["t_s"])
+        keep = t > 0.0
+        col = colors[i % len(colors)]
+        ax.loglog(t[keep], np.asarray(r["ensemble_rad"])[keep], color=col, lw=1.4,
+                  label=f"{r['cell']} ensemble")
+        ax.loglog(t[keep], np.asarray(r["theory_rad"])[keep], color=col, lw=1.0, ls="--",
+                  label=f"{r['cell']} closed form")
+    ax.axvline(THEORY_WINDOW_S, color="0.5", lw=0.8, ls=":")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("RMS |attitude error| [rad]")
+    ax.set_title("Ensemble against the open-loop closed form (gyro errors of the population)",
+                 fontsize=10)
+    ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=7, ncol=2)
     fig.tight_layout()
     rfig._save(fig, path)
@@ -186,6 +243,13 @@ def write_outputs(out: Path, plan: CampaignPlan, result: dict[str, Any], *, comp
     cons = filter_consistency(ds, plan)
     if cons:
         summary["filter_consistency"] = cons
+    theory = attitude_theory(ds, plan)
+    if theory:
+        theory_figure(theory, out / THEORY_FIGURE)
+        summary["figures"].append(THEORY_FIGURE)
+        summary["attitude_theory"] = [{k: v for k, v in r.items()
+                                       if k not in ("t_s", "ensemble_rad", "theory_rad")}
+                                      for r in theory]
     (out / JSON_NAME).write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
     (out / HTML_NAME).write_text(render(summary), encoding="utf-8")
     return summary
@@ -227,6 +291,19 @@ def render(summary: dict[str, Any]) -> str:
                         f"stamps (band {r['band'][0]:.2f} to {r['band'][1]:.2f}, final "
                         f"{r['mean_nees_final']:.2f})"
                         for r in summary["filter_consistency"]) + ".</p>"]),
+        *([] if not summary.get("attitude_theory") else [
+            "<h2>Ensemble against theory</h2><p>RMS of the attitude error magnitude over the "
+            "runs against its closed form (the open-loop integral of the population's gyro "
+            "errors through the cell's body and table: turn-on bias, scale factor and "
+            "misalignment spreads, white noise, bias instability, rate random walk; "
+            f"<code>{THEORY_FIGURE}</code>). Ratio ensemble / closed form up to "
+            f"{THEORY_WINDOW_S:g} s (sampling error about "
+            f"{summary['attitude_theory'][0]['sampling_error']:.1%}): "
+            + "; ".join(f"{esc(r['cell'])} median {r['ratio_median']:.3f} (range "
+                        f"{r['ratio_range'][0]:.3f} to {r['ratio_range'][1]:.3f})"
+                        for r in summary["attitude_theory"] if r["ratio_median"] is not None)
+            + ". Beyond the Schuler and Earth-rate time scales the mechanization departs "
+            "from the open-loop form.</p>"]),
         "<h2>Fan charts and CEP over time</h2>",
         "<p>Median and the 68 % and 95 % bands of each magnitude over the runs, the CINS "
         "reference (blue) beside each cell (red).</p>", figs,

@@ -229,3 +229,32 @@ def test_row_tests_equal_the_output_indices(imu_hz, out_hz, duration_s):
     blocks = np.concatenate([core._is_row(b) for b in np.array_split(k, 7)])
     assert np.array_equal(np.nonzero(blocks)[0], want)
     assert [i for i in range(n + 1) if core._is_row_index(i)] == want.tolist()
+
+
+def test_truth_as_a_quaternion_equals_truth_as_a_dcm():
+    """The node pushes the truth's quaternion (turned into a DCM only for kept rows): the
+    rows with errors equal those of the same truths pushed as DCMs, bit for bit; a non-finite
+    quaternion is rejected like a non-finite DCM."""
+    from rins_sim.world import frames
+
+    sc = load_scenario("config/default.yaml", ["shared.duration_s=2.0"])
+    msgs, _ = sim_messages(sc)
+    outs = []
+    for as_quat in (False, True):
+        core = StreamNavigator(StreamConfig.from_scenario(sc))
+        for kind, stamp, p in msgs:
+            if kind == "imu":
+                core.push_imu(stamp, p[0], p[1])
+            elif kind == "enc":
+                core.push_encoder(stamp, p[0], p[1])
+            else:
+                C, *rest = p
+                core.push_truth(stamp, frames.quat_to_dcm(frames.dcm_to_quat(C)) if not as_quat
+                                else frames.dcm_to_quat(C), *rest)
+            core.poll(0)
+        outs.append(list(core.take_errors()))
+        bad = core.push_truth(msgs[0][1], (math.nan, 0.0, 0.0, 1.0), *msgs[0][2][1:]) \
+            if msgs[0][0] == "truth" else None
+        assert bad is not None and bad[0] == "non_finite"
+    a, b = (np.concatenate([r.errors.attitude_rad for r in o]) for o in outs)
+    assert a.shape[0] == 21 and np.array_equal(a, b)

@@ -810,12 +810,16 @@ class StreamNavigator:
     # -- input: truth ----------------------------------------------------------------------
     def push_truth(self, stamp_ns: int, C_nb: ArrayLike, v_n: ArrayLike, lat_rad: float,
                    lon_rad: float, h_m: float) -> Reject | None:
-        """Take the true state at an IMU stamp (body-to-NED DCM, NED velocity, position)."""
+        """Take the true state at an IMU stamp (body-to-NED attitude, NED velocity, position).
+
+        ``C_nb`` is the DCM, shape (3, 3), or its quaternion ``(w, x, y, z)``, shape (4,),
+        which is turned into the DCM (:func:`rins_sim.world.frames.quat_to_dcm`) only for
+        the truths that are kept (on the grid, those of output rows).
+        """
         self.counters.received["truth"] += 1
-        C = np.asarray(C_nb, dtype=float).reshape(3, 3)
+        att = np.asarray(C_nb, dtype=float)
         v = np.asarray(v_n, dtype=float).reshape(3)
-        if not (np.all(np.isfinite(C)) and np.all(np.isfinite(v))
-                and _finite((lat_rad, lon_rad, h_m))):
+        if not (_finite(att.ravel().tolist(), v.tolist(), (lat_rad, lon_rad, h_m))):
             return self._reject("non_finite", f"truth stamped {stamp_ns} ns")
         if self.grid:
             k = self.imu_grid.index(stamp_ns)
@@ -840,6 +844,7 @@ class StreamNavigator:
         if key in self._truth:
             return self._reject("duplicate_stamp", f"truth stamped {stamp_ns} ns received "
                                 "twice")
+        C = frames.quat_to_dcm(att) if att.shape == (4,) else att.reshape(3, 3)
         self._truth[key] = (C, v, float(lat_rad), float(lon_rad), float(h_m))
         if len(self._truth) > TRUTH_BUFFER_MAX:
             self._truth.pop(next(iter(self._truth)))

@@ -44,7 +44,6 @@ from rins_sim.ros import node as ros_node
 from rins_sim.ros import params as ros_params
 from rins_sim.ros import std_convert
 from rins_sim.ros.health import DropoutWatch, InputHealth
-from rins_sim.world import frames
 from rins_sim.world.imu_model import NoiseModel
 
 __all__ = ["REJECT_KINDS", "NavNode", "main"]
@@ -229,9 +228,7 @@ class NavNode(Node):
         if frame != rc.NED_FRAME or mode != NavState.MODE_TRUTH:
             return self.rejects.reject("wrong_frame_id", f"truth frame_id {frame!r} / mode "
                                        f"{mode}, expected {rc.NED_FRAME!r} / TRUTH")
-        C = frames.quat_to_dcm(np.array([q[3], q[0], q[1], q[2]])) if rc.all_finite(q) \
-            else np.full((3, 3), np.nan)
-        r = self.core.push_truth(stamp, C, vel, lat, lon, h)
+        r = self.core.push_truth(stamp, (q[3], q[0], q[1], q[2]), vel, lat, lon, h)
         self._after_push(r, ros_node.monotonic_ns())
 
     def _after_push(self, reject: tuple[str, str] | None, now_ns: int) -> None:

@@ -121,6 +121,11 @@ def test_bad_topics_are_refused_naming_the_message(ship, tmp_path, capsys):
                      str(out)]) == 2
     assert "/nope" in capsys.readouterr().err
 
+    assert cli.main(["bag", "trajectory", "bags/default", "--topic", "/rins/imu/data",
+                     "--out", str(out)]) == 2
+    assert "sensor_msgs/msg/Imu; poses are read from nav_msgs/msg/Odometry" in \
+        capsys.readouterr().err
+
     assert cli.main(["bag", "trajectory", str(bag), "--topic", "/ship/odom", "--out", str(out),
                      "--origin", "95.0,0.0,0.0"]) == 2
     assert "latitude within +-89.9 deg" in capsys.readouterr().err

@@ -127,6 +127,25 @@ class EncoderColumns:
 
 
 @dataclass(frozen=True)
+class PoseColumns:
+    """A pose topic of a bag (``nav_msgs/Odometry`` or ``geometry_msgs/PoseStamped``).
+
+    Attributes
+    ----------
+    t_ns : ndarray of int64, shape (m,)
+        ``header.stamp``.
+    p : ndarray, shape (m, 3)
+        Position in the header's frame [m].
+    q_xyzw : ndarray, shape (m, 4)
+        Orientation, ROS field order x, y, z, w.
+    """
+
+    t_ns: Int64Array
+    p: FloatArray
+    q_xyzw: FloatArray
+
+
+@dataclass(frozen=True)
 class TruthColumns:
     """The truth stream of a bag (``rins_msgs/NavState``, mode TRUTH).
 
@@ -917,6 +936,34 @@ def read_truth(bag: Bag, topic: str = "/" + TRUTH_TOPIC, data: TopicData | None 
         v_ned=_vec(cols, "velocity_ned"), lat_rad=cols["latitude"], lon_rad=cols["longitude"],
         h_m=cols["height"], imu_samples=cols["imu_samples"],
     )
+
+
+#: Pose message types -> the path of their ``geometry_msgs/Pose``.
+POSE_TYPES: dict[str, str] = {"nav_msgs/msg/Odometry": "pose.pose",
+                              "geometry_msgs/msg/PoseStamped": "pose"}
+
+
+def read_poses(bag: Bag, topic: str) -> PoseColumns:
+    """The poses of a topic of one of :data:`POSE_TYPES`.
+
+    Raises
+    ------
+    BagError
+        If the topic is missing, of another type, empty, or damaged.
+    """
+    msgtype = bag.require(topic).msgtype
+    pose = POSE_TYPES.get(msgtype)
+    if pose is None:
+        raise BagError(f"{bag.path}: topic {topic} is {msgtype}; poses are read from "
+                       f"{' or '.join(POSE_TYPES)}")
+    if not bag.topics[topic].count:
+        raise BagError(f"{bag.path}: topic {topic} has no messages")
+    paths = ["header.stamp.sec", "header.stamp.nanosec",
+             *(f"{pose}.position.{c}" for c in "xyz"),
+             *(f"{pose}.orientation.{c}" for c in "xyzw")]
+    cols, _ = _columns(bag, topic, paths, msgtype, None)
+    return PoseColumns(t_ns=_stamps(cols), p=_vec(cols, f"{pose}.position"),
+                       q_xyzw=_vec(cols, f"{pose}.orientation", "xyzw"))
 
 
 def read_streams(bag: Bag | str | Path, namespace: str = "", *, truth: bool = True

@@ -29,8 +29,6 @@ import numpy as np
 from rins_sim.errors import BagError, ConfigError
 
 HELP = "a pose topic (Odometry or PoseStamped) as a trajectory CSV for trajectory: file"
-TYPES = ("nav_msgs/msg/Odometry", "geometry_msgs/msg/PoseStamped")
-"""Message types whose poses can be read."""
 
 
 def bag_trajectory(bag_path: str | Path, topic: str, out: str | Path,
@@ -42,7 +40,7 @@ def bag_trajectory(bag_path: str | Path, topic: str, out: str | Path,
     bag_path : str or Path
         Bag directory.
     topic : str
-        A topic of one of :data:`TYPES`.
+        A topic of one of :data:`rins_nav.bag.reader.POSE_TYPES`.
     out : str or Path
         The CSV to write.
     origin : (lat_deg, lon_deg, h_m), optional
@@ -55,40 +53,32 @@ def bag_trajectory(bag_path: str | Path, topic: str, out: str | Path,
         For a bad bag, an unknown topic or one of another type, no origin, or samples the
         trajectory rules refuse (naming the message).
     """
-    from rins_nav.bag.reader import open_bag
+    from rins_nav.bag.reader import open_bag, read_poses
     from rins_sim.world import frames
     from rins_sim.world.body_motion import BodyState
     from rins_sim.world.enu import LocalEnu
     from rins_sim.world.scenario import scenario_from_text
-    from rins_sim.world.trajectory_file import MIN_SAMPLES, check_trajectory, write_trajectory_csv
+    from rins_sim.world.trajectory_file import (
+        MIN_SAMPLES,
+        check_trajectory,
+        write_trajectory_csv,
+    )
 
     with open_bag(bag_path) as bag:
-        info = bag.require(topic)
-        if info.msgtype not in TYPES:
-            raise BagError(f"{bag_path}: topic {topic} is {info.msgtype}; a trajectory is "
-                           f"read from {' or '.join(TYPES)}")
+        poses = read_poses(bag, topic)
         if origin is None:
             if bag.scenario_yaml is None:
                 raise BagError(f"{bag_path}: no scenario stored in the bag, so no origin for "
                                "the poses' local ENU frame: give --origin LAT_DEG,LON_DEG,H_M")
             w = scenario_from_text(bag.scenario_yaml, f"{bag_path} (stored scenario)").world
             origin = (w.latitude_deg, w.longitude_deg, w.height_m)
-        odometry = info.msgtype == TYPES[0]
-        _, datas = bag.raw(topic)
-        t_ns = np.zeros(len(datas), dtype=np.int64)
-        p_l = np.zeros((len(datas), 3))
-        q_wxyz = np.zeros((len(datas), 4))
-        for i, d in enumerate(datas):
-            msg = bag.deserialize(topic, d)
-            pose = msg.pose.pose if odometry else msg.pose
-            t_ns[i] = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
-            p_l[i] = (pose.position.x, pose.position.y, pose.position.z)
-            o = pose.orientation
-            q_wxyz[i] = (o.w, o.x, o.y, o.z)
+    n = poses.t_ns.shape[0]
     source = f"{bag_path} {topic} message"
-    if len(datas) < MIN_SAMPLES:
-        raise BagError(f"{bag_path}: {topic} has {len(datas)} messages; a trajectory needs at "
+    if n < MIN_SAMPLES:
+        raise BagError(f"{bag_path}: {topic} has {n} messages; a trajectory needs at "
                        f"least {MIN_SAMPLES}")
+    p_l = poses.p
+    q_wxyz = poses.q_xyzw[:, [3, 0, 1, 2]]
     bad = np.flatnonzero(~np.all(np.isfinite(np.hstack([p_l, q_wxyz])), axis=1))
     if bad.size:
         raise BagError(f"{source}:{bad[0] + 1}: NaN or infinite pose")
@@ -101,13 +91,12 @@ def bag_trajectory(bag_path: str | Path, topic: str, out: str | Path,
     local = LocalEnu(math.radians(origin[0]), math.radians(origin[1]), float(origin[2]))
     C_nb, lat, lon, h = local.ned_from_odometry_pose(p_l, C_lf)
     rpy = np.rad2deg(frames.dcm_to_euler(C_nb))
-    t_s = (t_ns - t_ns[0]) * 1e-9
+    t_s = (poses.t_ns - poses.t_ns[0]) * 1e-9
     a = np.column_stack([t_s, np.rad2deg(lat), np.rad2deg(lon), h, rpy])
     try:
-        check_trajectory(source, a, np.arange(1, len(datas) + 1, dtype=np.int64))
+        check_trajectory(source, a, np.arange(1, n + 1, dtype=np.int64))
     except ConfigError as exc:
         raise BagError(str(exc)) from None
-    n = t_s.shape[0]
     path = write_trajectory_csv(out, t_s, BodyState(C_nb, np.zeros((n, 3)), lat, lon, h))
     return path, n
 
@@ -128,7 +117,8 @@ def _origin(text: str) -> tuple[float, float, float]:
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Options of ``rins bag trajectory``."""
     parser.add_argument("bag", type=Path, metavar="BAG", help="bag directory")
-    parser.add_argument("--topic", required=True, help=f"the pose topic ({', '.join(TYPES)})")
+    parser.add_argument("--topic", required=True,
+                        help="the pose topic (nav_msgs/Odometry or geometry_msgs/PoseStamped)")
     parser.add_argument("--out", "-o", type=Path, required=True, metavar="FILE",
                         help="the trajectory CSV to write (shared.trajectory_file)")
     parser.add_argument("--origin", type=_origin, metavar="LAT_DEG,LON_DEG,H_M",

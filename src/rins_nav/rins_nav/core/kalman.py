@@ -72,11 +72,16 @@ from numpy.typing import ArrayLike, NDArray
 
 from rins_nav.core.mechanization import Navigator, NavStates, c_bs_from_encoder
 from rins_sim.world import earth, frames
+from rins_sim.world.imu_model import (
+    DPH_TO_RPS,
+    DPHPSH_TO_RPSPSS,
+    DPSH_TO_RPSS,
+    MPS2PSH_TO_MPS2PSS,
+    MPSPH_TO_MPSSS,
+    PPM,
+)
 
 FloatArray = NDArray[np.float64]
-
-DEG = math.pi / 180.0
-DPH = DEG / 3600.0  # deg/h -> rad/s
 
 TRACK_KEEP = 64
 """Covariance-step ends remembered for late fixes (6.4 s at 10 Hz)."""
@@ -144,30 +149,32 @@ class FilterConfig:
         n = int(nv.filter_states)
         if nv.filter_noise == "imu":
             im = scenario.imu
-            bg = _rss(im.gyro_bias_dph, im.gyro_bias_sigma_dph) * DPH
+            bg = _rss(im.gyro_bias_dph, im.gyro_bias_sigma_dph) * DPH_TO_RPS
             ba = _rss(im.accel_bias_mps2, im.accel_bias_sigma_mps2)
-            kg = _rss(im.gyro_scale_factor_ppm, im.gyro_scale_factor_sigma_ppm) * 1e-6
-            ka = _rss(im.accel_scale_factor_ppm, im.accel_scale_factor_sigma_ppm) * 1e-6
+            kg = _rss(im.gyro_scale_factor_ppm, im.gyro_scale_factor_sigma_ppm) * PPM
+            ka = _rss(im.accel_scale_factor_ppm, im.accel_scale_factor_sigma_ppm) * PPM
             arw, vrw = im.gyro_arw_dpsh, im.accel_vrw_mpsph
-            q_bg = (im.gyro_rrw_dphpsh * DPH / 60.0) ** 2 + _gm_psd(
-                im.gyro_bias_instability_dph * DPH, im.gyro_bias_corr_time_s)
-            q_ba = (im.accel_rrw_mps2psh / 60.0) ** 2 + _gm_psd(
+            q_bg = (im.gyro_rrw_dphpsh * DPHPSH_TO_RPSPSS) ** 2 + _gm_psd(
+                im.gyro_bias_instability_dph * DPH_TO_RPS, im.gyro_bias_corr_time_s)
+            q_ba = (im.accel_rrw_mps2psh * MPS2PSH_TO_MPS2PSS) ** 2 + _gm_psd(
                 im.accel_bias_instability_mps2, im.accel_bias_corr_time_s)
         else:
-            bg = np.full(3, nv.filter_gyro_bias_sigma_dph * DPH)
+            bg = np.full(3, nv.filter_gyro_bias_sigma_dph * DPH_TO_RPS)
             ba = np.full(3, nv.filter_accel_bias_sigma_mps2)
-            kg = np.full(3, nv.filter_gyro_scale_factor_sigma_ppm * 1e-6)
-            ka = np.full(3, nv.filter_accel_scale_factor_sigma_ppm * 1e-6)
+            kg = np.full(3, nv.filter_gyro_scale_factor_sigma_ppm * PPM)
+            ka = np.full(3, nv.filter_accel_scale_factor_sigma_ppm * PPM)
             arw, vrw = nv.filter_gyro_arw_dpsh, nv.filter_accel_vrw_mpsph
-            q_bg = (nv.filter_gyro_rrw_dphpsh * DPH / 60.0) ** 2
-            q_ba = (nv.filter_accel_rrw_mps2psh / 60.0) ** 2
+            q_bg = (nv.filter_gyro_rrw_dphpsh * DPHPSH_TO_RPSPSS) ** 2
+            q_ba = (nv.filter_accel_rrw_mps2psh * MPS2PSH_TO_MPS2PSS) ** 2
         # a floor keeps the covariance positive where a model term is zero
-        q = np.array([max((arw * DEG / 60.0) ** 2, 1e-20), max((vrw / 60.0) ** 2, 1e-16), 0.0,
+        q = np.array([max((arw * DPSH_TO_RPSS) ** 2, 1e-20),
+                      max((vrw * MPSPH_TO_MPSSS) ** 2, 1e-16), 0.0,
                       max(q_bg, 1e-26), max(q_ba, 1e-20), 1e-24, 1e-24])
-        att = np.array(nv.filter_attitude_sigma_deg, dtype=float) * DEG
+        att = np.deg2rad(np.array(nv.filter_attitude_sigma_deg, dtype=float))
         p0 = np.concatenate([att, np.full(3, nv.filter_velocity_sigma_mps),
-                             np.full(3, nv.filter_position_sigma_m), np.maximum(bg, 1e-3 * DPH),
-                             np.maximum(ba, 1e-6), np.maximum(kg, 1e-6), np.maximum(ka, 1e-6)])
+                             np.full(3, nv.filter_position_sigma_m),
+                             np.maximum(bg, 1e-3 * DPH_TO_RPS), np.maximum(ba, 1e-6),
+                             np.maximum(kg, 1e-6), np.maximum(ka, 1e-6)])
         rate = nv.filter_rate_hz
         return cls(
             n_states=n, update_period_s=1.0 / rate,
@@ -796,7 +803,7 @@ def _propagate_cov(c_ns: FloatArray, w_s: FloatArray, f_s: FloatArray, dt: float
 # ---------------------------------------------------------------------------------------------
 # outputs (filter.csv, the summary)
 
-_EST_UNITS = (("bg", "dph", 1.0 / DPH), ("ba", "mps2", 1.0), ("kg", "ppm", 1e6),
+_EST_UNITS = (("bg", "dph", 1.0 / DPH_TO_RPS), ("ba", "mps2", 1.0), ("kg", "ppm", 1e6),
               ("ka", "ppm", 1e6))
 _NAV_UNITS = (("psi", "rad"), ("dv", "mps"), ("dr", "m"))
 

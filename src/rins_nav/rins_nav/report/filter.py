@@ -34,12 +34,11 @@ from rins_nav.core.kalman import alignment_theory, chi2_band, nees
 from rins_nav.core.offline import run_offline
 from rins_nav.report import figures, html
 from rins_sim.world.earth import WGS84_OMEGA_IE_RPS
-from rins_sim.world.imu_model import misalignment_matrix, scale_factor_matrix
+from rins_sim.world.imu_model import DPH_TO_RPS, DPSH_TO_RPSS, ImuErrorModel
 from rins_sim.world.scenario import Scenario, load_scenario
 from rins_sim.world.simulate import World
 from rins_sim.world.turntable import turntable_from_config
 
-DPH = math.pi / 180.0 / 3600.0
 ALIGN_S = 120.0
 """Coarse alignment [s]."""
 FINE_S = 300.0
@@ -83,16 +82,18 @@ def plan(quick: bool) -> int:
 
 
 def _effective_gyro_bias_rps(sc: Scenario) -> np.ndarray:
-    """Constant gyro bias of a constant-rate table: ``b + (S + M) omega_bs_s`` [rad/s]."""
+    """Constant gyro bias of a constant-rate table: ``b + (S + M) omega_bs_s`` [rad/s].
+
+    The nominal unit's error model (:class:`rins_sim.world.imu_model.ImuErrorModel`) at the
+    table's own rate (a fixed IMU: zero).
+    """
     im = sc.imu
-    b = np.asarray(im.gyro_bias_dph, dtype=float) * DPH
-    if sc.nav.mode == "cins":
-        return b
-    table = turntable_from_config(sc.turntable)
-    w_bs = table.omega_bs_s(np.array([1.0]))[0]
-    K = scale_factor_matrix(im.gyro_scale_factor_ppm) + misalignment_matrix(
-        im.gyro_misalignment_ppm)
-    return b + K @ w_bs
+    model = ImuErrorModel.from_params(gyro_bias_dph=im.gyro_bias_dph,
+                                      gyro_scale_factor_ppm=im.gyro_scale_factor_ppm,
+                                      gyro_misalignment_ppm=im.gyro_misalignment_ppm)
+    w_bs = (np.zeros(3) if sc.nav.mode == "cins"
+            else turntable_from_config(sc.turntable).omega_bs_s(np.array([1.0]))[0])
+    return model.gyro_error(w_bs)
 
 
 def alignment(config_dir: Path, latitude_deg: float, quick: bool,
@@ -116,7 +117,7 @@ def alignment(config_dir: Path, latitude_deg: float, quick: bool,
                    else np.broadcast_to(np.eye(3), (t.shape[0], 3, 3)))
             theory = alignment_theory(world.truth(np.array([align_s])).C_nb[0], cbs,
                                       _effective_gyro_bias_rps(sc), lat, WGS84_OMEGA_IE_RPS)
-            noise = (sc.imu.gyro_arw_dpsh * math.pi / 180.0 / 60.0) / (
+            noise = (sc.imu.gyro_arw_dpsh * DPSH_TO_RPSS) / (
                 WGS84_OMEGA_IE_RPS * math.cos(lat) * math.sqrt(align_s))
             recs.append({
                 "preset": plabel, "scheme": slabel,
@@ -176,7 +177,7 @@ def consistency(config_dir: Path, latitude_deg: float, quick: bool,
         assert f is not None and r.errors is not None and r.filter_est is not None
         assert r.filter_cov is not None and r.t_s is not None
         b = np.array([f["true_turn_on"][k] for k in f["true_turn_on"]])
-        b[:3] *= DPH
+        b[:3] *= DPH_TO_RPS
         e = np.concatenate([r.errors.attitude_rad, r.errors.velocity_mps, r.errors.position_m,
                             b[None] - r.filter_est], axis=1)
         values.append(nees(e[1:], r.filter_cov[1:]))

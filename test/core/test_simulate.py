@@ -131,3 +131,18 @@ def test_timing_one_hour_at_200_hz(capsys):
     assert x.omega_is_s.shape == (720_000, 3) and r.n == 720_000
     with capsys.disabled():
         print(f"\n[timing] 720000 IMU samples: {t1 - t0:.3f} s; full simulate(): {t2 - t1:.3f} s")
+
+
+def test_offset_position_inverts_the_ned_offset():
+    """A position moved by a NED offset (fixes, the filter's feedback) reads back as that
+    offset: exactly to first order, so to micrometres for metre offsets."""
+    rng = np.random.default_rng(5)
+    lat = rng.uniform(-1.4, 1.4, 50)
+    lon = rng.uniform(-3.0, 3.0, 50)
+    h = rng.uniform(-100.0, 10000.0, 50)
+    d = rng.normal(0.0, 10.0, (50, 3))
+    moved = earth.offset_position(lat, lon, h, d)
+    back = earth.ned_offset_m(lat, lon, h, *moved)
+    assert np.max(np.abs(back - d)) < 1e-6
+    one = earth.offset_position(float(lat[0]), float(lon[0]), float(h[0]), d[0])
+    assert np.array_equal(np.array(one), np.array([m[0] for m in moved]))

@@ -91,10 +91,8 @@ def streams(scenario, seed: int = 3, fix_rate_hz: float = 0.0, fix_sigma_m: floa
 
         tf = world.truth(t_fix)
         noise = fix_sigma_m * rng.standard_normal((t_fix.shape[0], 3))
-        r_n, r_e = earth.radii(tf.lat_rad)
-        fixes[:, 0] = tf.lat_rad + noise[:, 0] / (r_n + tf.h_m)
-        fixes[:, 1] = tf.lon_rad + noise[:, 1] / ((r_e + tf.h_m) * np.cos(tf.lat_rad))
-        fixes[:, 2] = tf.h_m - noise[:, 2]
+        fixes[:] = np.stack(earth.offset_position(tf.lat_rad, tf.lon_rad, tf.h_m, noise),
+                            axis=1)
     return HilStreams(to_ns(t_imu), omega, f, to_ns(t_enc), ang, rat,
                       world.table.axis_units, t_imu, world, to_ns(t_fix), fixes)
 

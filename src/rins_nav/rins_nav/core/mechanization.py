@@ -102,7 +102,7 @@ from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
 from rins_sim.world import earth
-from rins_sim.world.earth import EarthModel, radii
+from rins_sim.world.earth import EarthModel
 from rins_sim.world.frames import AXIS_INDEX, axis_unit, rotvec_to_dcm
 
 FloatArray = NDArray[np.float64]
@@ -1181,12 +1181,10 @@ class Navigator:
         corr = rotvec_to_dcm(-np.asarray(psi_n_rad, dtype=float).reshape(3))
         st[_S_C:_S_C + 9] = (corr @ c).ravel()
         st[_S_V:_S_V + 3] -= np.asarray(dv_n_mps, dtype=float).reshape(3)
-        dn, de, dd = (float(x) for x in np.asarray(dr_ned_m, dtype=float).reshape(3))
-        lat, h = float(st[_S_LAT]), float(st[_S_H])
-        r_n, r_e = radii(lat)
-        st[_S_LAT] = lat - dn / (float(r_n) + h)
-        st[_S_LON] -= de / ((float(r_e) + h) * math.cos(lat))
-        st[_S_H] = h + dd
+        lat, lon, h = earth.offset_position(float(st[_S_LAT]), float(st[_S_LON]),
+                                            float(st[_S_H]),
+                                            -np.asarray(dr_ned_m, dtype=float).reshape(3))
+        st[_S_LAT], st[_S_LON], st[_S_H] = float(lat), float(lon), float(h)
 
     def set_attitude(self, C_nb: ArrayLike, v_n: ArrayLike | None = None) -> None:
         """Replace the attitude (and optionally the velocity), e.g. after an alignment.

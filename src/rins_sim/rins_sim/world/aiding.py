@@ -85,10 +85,8 @@ class FixSensor:
         lat, lon, h = self.position_true(t_rel_s)
         if self.sigma_m == 0.0:
             return lat, lon, h
-        dn, de, dd = self.sigma_m * self._noise.at(e)
-        r_n, r_e = earth.radii(lat)
-        return (lat + dn / (float(r_n) + h), lon + de / ((float(r_e) + h) * np.cos(lat)),
-                h - dd)
+        lat2, lon2, h2 = earth.offset_position(lat, lon, h, self.sigma_m * self._noise.at(e))
+        return float(lat2), float(lon2), float(h2)
 
 
 @dataclass(eq=False)

@@ -186,3 +186,29 @@ def ned_offset_m(
     return np.stack(
         [dlat * (R_n + h_ref), dlon * (R_e + h_ref) * np.cos(lat_ref), -dh], axis=-1
     )
+
+
+def offset_position(lat_rad: ArrayLike, lon_rad: ArrayLike, h_m: ArrayLike, d_ned_m: ArrayLike
+                    ) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """A position moved by a small NED offset: the inverse of :func:`ned_offset_m`.
+
+    ``lat + dN / (R_N + h)``, ``lon + dE / ((R_E + h) cos lat)``, ``h - dD``, with the radii
+    at the start position (first order in the offset).
+
+    Parameters
+    ----------
+    lat_rad, lon_rad, h_m : array_like, shape (...)
+        Start position (WGS-84).
+    d_ned_m : array_like, shape (..., 3)
+        Offset north, east, down [m].
+
+    Returns
+    -------
+    lat_rad, lon_rad, h_m : ndarray, shape (...)
+    """
+    lat = np.asarray(lat_rad, dtype=float)
+    h = np.asarray(h_m, dtype=float)
+    d = np.asarray(d_ned_m, dtype=float)
+    R_n, R_e = radii(lat)
+    return (lat + d[..., 0] / (R_n + h), np.asarray(lon_rad, dtype=float)
+            + d[..., 1] / ((R_e + h) * np.cos(lat)), h - d[..., 2])

@@ -72,15 +72,23 @@ def run_errors(cell: Cell, run: int) -> np.ndarray:
     return np.concatenate([err, nees_nav(err, res.filter_cov, sc)[:, None]], axis=1)
 
 
-def nees_nav(err: np.ndarray, cov: np.ndarray | None, sc: Any) -> np.ndarray:
-    """NEES per degree of freedom of the navigation states (NaN without a filter).
+def nav_states(sc: Any) -> list[int]:
+    """Indices of the navigation states the filter estimates (of the 9 errors).
 
     ``nav.vertical_channel: fixed`` holds the down velocity and height: those two states
     are left out (7 degrees of freedom, else 9).
     """
+    return [0, 1, 2, 3, 4, 6, 7] if sc.nav.vertical_channel == "fixed" else list(range(9))
+
+
+def nees_nav(err: np.ndarray, cov: np.ndarray | None, sc: Any) -> np.ndarray:
+    """NEES per degree of freedom of the navigation states (:func:`nav_states`).
+
+    NaN at every stamp without a filter.
+    """
     if cov is None:
         return np.full(err.shape[0], np.nan)
-    keep = [0, 1, 2, 3, 4, 6, 7] if sc.nav.vertical_channel == "fixed" else list(range(9))
+    keep = nav_states(sc)
     sub = cov[:, keep][:, :, keep]
     return nees(err[:, keep], sub) / len(keep)
 

@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 
 from rins_nav.campaign import store
+from rins_nav.campaign.engine import nav_states
 from rins_nav.campaign.plan import CHANNELS, CampaignPlan
 from rins_nav.core.kalman import chi2_band
 from rins_nav.report import figures as rfig
@@ -205,7 +206,7 @@ def filter_consistency(ds: Any, plan: CampaignPlan) -> list[dict[str, Any]]:
         m = mean[i, 1:]
         if not np.all(np.isfinite(m)):
             continue
-        k = 7 if c.run_scenario(0).nav.vertical_channel == "fixed" else 9
+        k = len(nav_states(c.run_scenario(0)))
         lo, hi = chi2_band(plan.runs * k)
         lo, hi = lo / (plan.runs * k), hi / (plan.runs * k)
         out.append({"cell": c.name, "states": k, "band": [lo, hi],

@@ -846,14 +846,14 @@ def filter_summary(est: FloatArray, cov: FloatArray, truth: dict[str, Any] | Non
     counts : FilterSummary, optional
     """
     n = cov.shape[-1]
-    k = _scales(n)
-    sig = np.sqrt(np.maximum(np.diag(cov), 0.0)) * k
-    names = filter_columns(n)[1: n - 8]
+    cols = filter_columns(n)
+    row = filter_table(np.zeros(1), np.asarray(est)[None], np.asarray(cov)[None])[0]
+    names = cols[1: n - 8]
     out: dict[str, Any] = {
         "states": int(n),
-        "estimate": {c: float(v) for c, v in zip(names, est * k[9:], strict=True)},
+        "estimate": {c: float(v) for c, v in zip(names, row[1: n - 8], strict=True)},
         "sigma": {c.removeprefix("sigma_"): float(v)
-                  for c, v in zip(filter_columns(n)[n - 8:], sig, strict=True)},
+                  for c, v in zip(cols[n - 8:], row[n - 8:], strict=True)},
     }
     if truth is not None:
         true = np.concatenate([truth["gyro_bias_dph"], truth["accel_bias_mps2"],

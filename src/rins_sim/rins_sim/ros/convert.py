@@ -12,7 +12,6 @@ the noise model (:func:`imu_covariances`).
 
 from __future__ import annotations
 
-import math
 import struct
 from collections.abc import Sequence
 from typing import Any
@@ -286,11 +285,6 @@ def nav_error_from_msg(msg: NavError) -> tuple[int, FloatArray, FloatArray, Floa
 
     return (from_time(msg.header.stamp), arr(msg.attitude_error_ned),
             arr(msg.velocity_error_ned), arr(msg.position_error_ned))
-
-
-def all_finite(*values: Sequence[float]) -> bool:
-    """True when every number of every sequence is finite (no NaN, no Inf)."""
-    return all(math.isfinite(x) for seq in values for x in seq)
 
 
 # --- fixed-layout serialized messages -------------------------------------------------------

@@ -153,6 +153,30 @@ def test_a_hole_in_a_stream_is_refused(rins_bag, tmp_path):
         renavigate_bag(holed, tmp_path / "o", quiet=True)
 
 
+def test_truth_at_the_output_rows_only_replays_the_same(rins_bag, tmp_path):
+    """A bag whose truth came at every 20th IMU stamp and the last (a live run's
+    imu.truth_every at 10 Hz rows) replays to the full bag's rows, to the last digit; a
+    replay whose rows need other stamps is refused naming the first such row."""
+    path, scenario = rins_bag
+    n = scenario.n_imu_samples
+    sparse = tmp_path / "sparse"
+    with reader.open_bag(path) as bag, BagWriter(sparse, scenario_yaml=bag.scenario_yaml) as w:
+        for topic, info in bag.topics.items():
+            w.add_topic(topic, info.msgtype)
+            times, datas = bag.raw(topic)
+            idx = range(len(datas))
+            if topic == "/truth":
+                idx = [k for k in idx if k % 20 == 0 or k == n]
+            w.write_many(topic, times[list(idx)].tolist(), [datas[i] for i in idx])
+    renavigate_bag(path, tmp_path / "full", quiet=True)
+    renavigate_bag(sparse, tmp_path / "rows", quiet=True)
+    assert _files(tmp_path / "rows")[1] == _files(tmp_path / "full")[1]
+    with pytest.raises(BagError, match=r"/truth: no recorded truth at output row 4 \(.*"
+                                       r"nav.output_rate_hz = 50 Hz"):
+        renavigate_bag(sparse, tmp_path / "o", overrides=["nav.output_rate_hz=50.0"],
+                       quiet=True)
+
+
 def test_a_stamp_off_the_grid_is_refused(rins_bag, tmp_path):
     from sensor_msgs.msg import Imu
 

@@ -113,6 +113,38 @@ def test_output_rate_at_most_the_imu_rate():
     assert load_scenario(None, ["nav.output_rate_hz=3.0"]).nav.output_rate_hz == 3.0
 
 
+@pytest.mark.parametrize(("sets", "ok"), [
+    (["imu.truth_every=20"], True),  # rows every 20 samples (200 Hz / 10 Hz)
+    (["imu.truth_every=4"], True),
+    (["imu.truth_every=5", "nav.output_rate_hz=50.0"], False),  # rows every 4
+    (["imu.truth_every=2", "nav.output_rate_hz=3.0"], False),  # rows not a whole step
+    (["imu.truth_every=1", "nav.output_rate_hz=3.0"], True),
+])
+def test_truth_every_must_cover_the_output_rows(sets, ok):
+    """The truth of a live IMU node at every N-th stamp must include every output row."""
+    from rins_sim.world.scenario import row_step
+
+    if ok:
+        sc = load_scenario(DEFAULT, sets)
+        assert row_step(sc) % sc.imu.truth_every == 0 or sc.imu.truth_every == 1
+        return
+    with pytest.raises(ConfigError) as info:
+        load_scenario(DEFAULT, sets)
+    msg = str(info.value)
+    assert msg.startswith(f"imu.truth_every = {sets[0].split('=')[1]} (--set {sets[0]}) does "
+                          f"not fit nav.output_rate_hz = ")
+    assert "rule: imu.rate_hz / output_rate_hz is a whole multiple of truth_every" in msg
+
+
+def test_row_step_is_exact():
+    from rins_sim.world.scenario import row_step
+
+    assert row_step(load_scenario(DEFAULT)) == 20
+    assert row_step(load_scenario(DEFAULT, ["nav.output_rate_hz=3.0"])) == 0
+    assert row_step(load_scenario(DEFAULT, ["imu.rate_hz=100.0",
+                                            "nav.output_rate_hz=0.1"])) == 1000
+
+
 def test_stamp_range_is_a_rule_of_the_table():
     with pytest.raises(ConfigError, match=r"shared\.epoch_s = 2147483000\.0 s \(--set .*\) \+ "
                                           r"shared\.duration_s = 648\.0 s \(--duration 648\)"):

@@ -92,7 +92,8 @@ def test_live_errors_equal_rins_sim_on_a_paper_case(ros_node, spawn, tmp_path, o
 def test_sixty_seconds_live_nothing_lost(ros_node, spawn, tmp_path):
     """60 s of scenario data (default MEMS scenario, moving body) from both stacks, at a
     real-time factor of 10 on /clock: every IMU sample, encoder reading and truth published
-    is received, and the errors equal the offline ones."""
+    is received, and the errors equal the offline ones. Not recording, the IMU nodes
+    publish the truth at the output rows only (every 20th of the 12000 samples, and 0)."""
     listener = Listener(ros_node)
     sets = ["shared.trajectory=straight_and_turn", "shared.straight_s=20.0"]
     args = ["--params", str(DEFAULT), "--duration", "60", "--rate", "10", "--quiet"]
@@ -112,7 +113,8 @@ def test_sixty_seconds_live_nothing_lost(ros_node, spawn, tmp_path):
         tt = listener.diag[f"/{m}/turntable"]
         nav = listener.diag[f"/{m}/nav"]
         assert int(imu["published_imu"]) == 12000 == int(nav["received_imu"])
-        assert int(imu["published_truth"]) == 12001 == int(nav["received_truth"])
+        assert int(imu["published_truth"]) == 601 == int(nav["received_truth"])
+        assert int(nav["rows_without_truth"]) == 0
         assert int(tt["published_encoder"]) == 12001
         if m == "rins":
             assert int(nav["received_encoder"]) == 12001
@@ -157,6 +159,19 @@ def test_a_signal_stops_every_process_cleanly(ros_node, spawn, tmp_path, sig):
     assert f"stopped by {sig.name}" in out, out
     assert "CINS  last" in out and "RINS  last" in out, out
     assert _descendants_alive(marker) == []
+
+
+@pytest.mark.parametrize(("sets", "recording", "expected"), [
+    ([], False, 20),  # 200 Hz IMU, rows at 10 Hz: the truth at the rows only
+    ([], True, 1),  # a bag keeps the truth at every stamp
+    (["nav.output_rate_hz=3.0"], False, 1),  # rows not a whole step apart
+    (["imu.truth_every=4"], False, 4),  # the user's choice stays
+    (["imu.truth_every=4"], True, 4),
+])
+def test_the_pipeline_publishes_the_truth_at_the_rows(sets, recording, expected):
+    from rins_nav.live.pipeline import truth_every
+
+    assert truth_every(load_scenario(DEFAULT, sets), recording) == expected
 
 
 def test_bad_scenario_is_refused_before_anything_starts(tmp_path):

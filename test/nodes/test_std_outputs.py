@@ -54,6 +54,38 @@ def test_odometry_and_fix_round_trip_through_cdr():
         assert fix.status.status == fix.status.STATUS_FIX
 
 
+def test_a_block_of_states_gives_the_messages_of_one_state_at_a_time():
+    """The node encodes its rows in blocks; the twist's rate chains across blocks, so any
+    split gives the messages of one state per call (with and without covariances; the
+    stacked frame products may differ in the last bit)."""
+    C, v, lat, lon, h = _states(60, seed=9)
+    rng = np.random.default_rng(3)
+    A = rng.normal(size=(60, 9, 9))
+    P = A @ np.swapaxes(A, 1, 2)
+    stamps = [10**12 + i * 10**8 for i in range(60)]
+    for cov in (None, P):
+        one = StdMessages(0.6, 0.9, 10.0, "odom", "base_link")
+        singles = [one.encode([stamps[i]], C[i:i + 1], v[i:i + 1], lat[i:i + 1],
+                              lon[i:i + 1], h[i:i + 1], None if cov is None else cov[i:i + 1])
+                   for i in range(60)]
+        blocks = StdMessages(0.6, 0.9, 10.0, "odom", "base_link")
+        got = ([], [])
+        for a, b in ((0, 1), (1, 25), (25, 26), (26, 60)):
+            od, fx = blocks.encode(stamps[a:b], C[a:b], v[a:b], lat[a:b], lon[a:b], h[a:b],
+                                   None if cov is None else cov[a:b])
+            got[0].extend(od)
+            got[1].extend(fx)
+        for codec, k in ((std_convert.odometry_codec("odom", "base_link"), 0),
+                         (std_convert.navsatfix_codec("base_link"), 1)):
+            want = np.array([codec.decode(x[k][0]) for x in singles], dtype=float)
+            have = np.array([codec.decode(x) for x in got[k]], dtype=float)
+            np.testing.assert_allclose(have, want, rtol=1e-13, atol=1e-9)  # ECEF m: 1e-9
+        kind = deserialize_message(got[1][5], NavSatFix).position_covariance_type
+        assert kind == (NavSatFix.COVARIANCE_TYPE_UNKNOWN if cov is None
+                        else NavSatFix.COVARIANCE_TYPE_KNOWN)
+    assert blocks.encode([], np.zeros((0, 3, 3)), np.zeros((0, 3)), [], [], []) == ([], [])
+
+
 def test_twist_of_a_constant_turn():
     outs = StdMessages(0.6, 0.9, 0.0, "odom", "base_link")
     first, _ = outs.messages(0, rot_z(0.0), [10.0, 0.0, 0.0], 0.6, 0.9, 0.0)
@@ -77,8 +109,8 @@ def test_publishers_are_transient_local_nav_outputs(ros_context, ros_node):
         outs = StdOutputs.from_scenario(node, sc)
         assert outs.std.fix_frame_id == sc.world.body_frame_id  # fix_frame_id "" -> body frame
         C, v, lat, lon, h = _states(5)
-        for i in range(5):
-            outs.publish(i * 10**8, C[i], v[i], lat[i], lon[i], h[i])
+        outs.publish([0, 10**8], C[:2], v[:2], lat[:2], lon[:2], h[:2])  # two blocks
+        outs.publish([i * 10**8 for i in range(2, 5)], C[2:], v[2:], lat[2:], lon[2:], h[2:])
         got = {"odom": [], "fix": []}
         # subscribed after the fact: transient local delivers what was published
         ros_node.create_subscription(Odometry, "nav/odometry", got["odom"].append,

@@ -83,6 +83,37 @@ def indices(t_ns: Int64Array, grid: SampleGrid, topic: str, first: int) -> Int64
     return k
 
 
+def truth_indices(t_ns: Int64Array, grid: SampleGrid, topic: str) -> Int64Array:
+    """Sample indices of the recorded truth: on the IMU grid, ascending from 0.
+
+    A live IMU node publishes the truth at every IMU stamp, or at every
+    ``imu.truth_every``-th and the last; a replay needs it at its output rows only
+    (checked by :func:`stack_data`).
+
+    Raises
+    ------
+    BagError
+        For a stamp off the grid, a duplicate, a reordering or a first index other than 0.
+    """
+    k = grid.indices(t_ns)
+    off = np.nonzero(k < 0)[0]
+    if off.size:
+        i = int(off[0])
+        raise BagError(f"{topic}: message {i} is stamped {int(t_ns[i])} ns, not on the grid "
+                       f"{grid.epoch_ns} ns + k / {grid.rate_hz:g} Hz of the scenario")
+    if k.shape[0] == 0 or k[0] != 0:
+        raise BagError(f"{topic}: the first truth is sample "
+                       f"{int(k[0]) if k.shape[0] else 'none'}; a replay starts from the "
+                       "truth at sample 0")
+    bad = np.nonzero(np.diff(k) <= 0)[0]
+    if bad.size:
+        i = int(bad[0]) + 1
+        what = "duplicate" if k[i] == k[i - 1] else "reordering"
+        raise BagError(f"{topic}: message {i} is sample {int(k[i])} after sample "
+                       f"{int(k[i - 1])} ({what})")
+    return k
+
+
 @dataclass(frozen=True, eq=False)
 class StackData:
     """One stack's recorded streams on the core's time base.
@@ -99,10 +130,13 @@ class StackData:
         Encoder times since the start, ``j * dt_enc`` [s].
     enc_angles_rad, enc_rates_rps : ndarray, shape (m, n_axes)
     axis_units : ndarray, shape (n_axes, 3)
-    truth_C_nb : ndarray, shape (n + 1, 3, 3)
-        Recorded truth at ``k = 0 .. n`` (from the quaternions).
-    truth_v_n : ndarray, shape (n + 1, 3)
-    truth_lat_rad, truth_lon_rad, truth_h_m : ndarray, shape (n + 1,)
+    truth_k : ndarray of int64, shape (m,)
+        Sample indices of the recorded truth, ascending from 0 to ``n`` (every index, or
+        every ``imu.truth_every``-th and ``n``); every output row has its truth.
+    truth_C_nb : ndarray, shape (m, 3, 3)
+        Recorded truth at ``truth_k`` (from the quaternions).
+    truth_v_n : ndarray, shape (m, 3)
+    truth_lat_rad, truth_lon_rad, truth_h_m : ndarray, shape (m,)
     """
 
     namespace: str
@@ -114,6 +148,7 @@ class StackData:
     enc_angles_rad: FloatArray
     enc_rates_rps: FloatArray
     axis_units: FloatArray
+    truth_k: Int64Array
     truth_C_nb: FloatArray
     truth_v_n: FloatArray
     truth_lat_rad: FloatArray
@@ -144,14 +179,14 @@ def stack_data(streams: BagStreams, scenario: Scenario, namespace: str = "") -> 
     k = indices(imu.t_ns, grid, topic_in(namespace, "imu/data"), 1)
     egrid = SampleGrid(epoch, sc.turntable.encoder_rate_hz)
     j = indices(enc.t_ns, egrid, topic_in(namespace, "encoder"), 0)
-    kt = indices(truth.t_ns, grid, topic_in(namespace, "truth"), 0)
+    kt = truth_indices(truth.t_ns, grid, topic_in(namespace, "truth"))
     n = int(k.shape[0])
     if n > sc.n_imu_samples:
         raise BagError(f"{topic_in(namespace, 'imu/data')}: {n} samples, more than the "
                        f"scenario's {sc.n_imu_samples}; is the stored scenario the run's?")
     # A recording stopped early holds a prefix of each stream: navigate the samples that
     # have their truth and (RINS) an encoder reading at or after them, as the node would.
-    n = min(n, int(kt.shape[0]) - 1)
+    n = min(n, int(kt[-1]))
     if sc.nav.mode == "rins" and j.shape[0]:
         n = min(n, grid.last_index_at_or_before(egrid.offset_ns(int(j[-1]))))
     if n < 1:
@@ -162,14 +197,23 @@ def stack_data(streams: BagStreams, scenario: Scenario, namespace: str = "") -> 
         if sc.n_imu_samples != n:  # pragma: no cover - n / rate * rate rounds back to n
             raise BagError(f"cannot cut the scenario to {n} samples")
         k = k[:n]
-    m = n + 1
+    m = int(np.searchsorted(kt, n, side="right"))
+    kt = kt[:m]
+    rows = np.union1d(offline.output_indices(sc), [n])
+    missing = rows[~np.isin(rows, kt)]
+    if missing.size:
+        raise BagError(f"{topic_in(namespace, 'truth')}: no recorded truth at output row "
+                       f"{int(missing[0])} ({missing.size} rows without); the truth was "
+                       f"recorded at {m} of the {n + 1} IMU stamps, so the rows of "
+                       f"nav.output_rate_hz = {sc.nav.output_rate_hz:g} Hz need other "
+                       "stamps; choose an output rate whose rows were recorded")
     q = truth.q_xyzw[:m]
     C = frames.quat_to_dcm(np.stack([q[:, 3], q[:, 0], q[:, 1], q[:, 2]], axis=1))
     _check_encoder(enc, namespace)
     return StackData(
         namespace=namespace, scenario=sc, k=k, omega_is_s=imu.omega_is_s[:n], f_s=imu.f_s[:n],
         enc_t_rel=j * egrid.dt_s, enc_angles_rad=enc.angles_rad, enc_rates_rps=enc.rates_rps,
-        axis_units=enc.axis_units, truth_C_nb=C, truth_v_n=truth.v_ned[:m],
+        axis_units=enc.axis_units, truth_k=kt, truth_C_nb=C, truth_v_n=truth.v_ned[:m],
         truth_lat_rad=truth.lat_rad[:m], truth_lon_rad=truth.lon_rad[:m],
         truth_h_m=truth.h_m[:m])
 
@@ -252,8 +296,9 @@ def renavigate(data: StackData, *, source: str = "", overrides: Sequence[str] = 
 
     def truth_at(k: Int64Array) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray,
                                          FloatArray]:
-        return (data.truth_C_nb[k], data.truth_v_n[k], data.truth_lat_rad[k],
-                data.truth_lon_rad[k], data.truth_h_m[k])
+        i = np.searchsorted(data.truth_k, k)  # every row has its truth (stack_data)
+        return (data.truth_C_nb[i], data.truth_v_n[i], data.truth_lat_rad[i],
+                data.truth_lon_rad[i], data.truth_h_m[i])
 
     with_ol = offline.wants_open_loop(sc) if open_loop is None else open_loop
     samples = _BagSamples(data, ImuStream(sc, world) if with_ol else None)

@@ -10,7 +10,8 @@ For each mode a stack of three processes is started from the installed executabl
 ``turntable_node`` and ``imu_node`` in the namespace ``/<mode>``. The CINS stack fixes the
 IMU to the body (``turntable.scheme: none``, ``start_angle_deg: 0.0``, ``nav.mode: cins``);
 the RINS stack keeps the file's rotation scheme (``nav.mode: rins``). Both stacks run the
-same IMU error model and seed, so one run shows what the rotation changes.
+same IMU error model and seed, so one run shows what the rotation changes. The IMU nodes
+publish the truth at the output rows only (:func:`truth_every`) unless the run is recorded.
 
 Time: by default every node runs on ``/clock`` (``use_sim_time``) from ``clock_node``, which
 is started once every simulator is matched with its navigator and runs at ``--rate`` times
@@ -68,7 +69,13 @@ from rins_nav.verbs import paths, scenario_args
 from rins_sim.errors import ConfigError
 from rins_sim.ros import env as ros_env
 from rins_sim.ros import node as ros_node
-from rins_sim.world.scenario import Scenario, format_value, load_scenario, params_file
+from rins_sim.world.scenario import (
+    Scenario,
+    format_value,
+    load_scenario,
+    params_file,
+    row_step,
+)
 
 DEFAULT_PARAMS = "config/default.yaml"
 """Scenario used without ``--params`` (relative to the working directory, then the repo)."""
@@ -269,6 +276,20 @@ def stack_scenario(scenario: Scenario, mode: str, params: Path, overrides: list[
     return sc
 
 
+def truth_every(scenario: Scenario, recording: bool) -> int:
+    """``imu.truth_every`` of a stack's IMU node.
+
+    The scenario's value; when that is the default 1 and nothing is recorded, the step of
+    the output rows (:func:`rins_sim.world.scenario.row_step`, 1 when it is not a whole
+    number): the navigation nodes measure their errors at the rows only, and a truth
+    message per IMU sample was a third of a RINS stack's traffic. A recorded run keeps the
+    truth at every stamp, so that a replay may choose other rows.
+    """
+    if recording or scenario.imu.truth_every != 1:
+        return scenario.imu.truth_every
+    return row_step(scenario) or 1
+
+
 def executable(package: str, name: str) -> str:
     """Path of an installed executable, found like ``ros2 run`` (``<prefix>/lib/<pkg>``).
 
@@ -444,7 +465,8 @@ class Pipeline:
             tt_subs = subscribers - (1 if sc.nav.mode == "cins" else 0)
             runtime: dict[str, dict[str, Any]] = {
                 "turntable": {"wait_for_subscribers": tt_subs},
-                "imu": {"wait_for_subscribers": subscribers}}
+                "imu": {"wait_for_subscribers": subscribers,
+                        "truth_every": truth_every(sc, self.record is not None)}}
             if self.sim_time:
                 for node in NODE_SECTIONS:
                     runtime.setdefault(node, {})["use_sim_time"] = True

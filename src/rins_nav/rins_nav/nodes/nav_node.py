@@ -136,8 +136,8 @@ class NavNode(Node):
         expected = {"imu/data": cfg.imu_rate_hz}
         if cfg.rins:
             expected["encoder"] = cfg.encoder_rate_hz
-        if self.core.grid:  # a simulation publishes the truth at every IMU stamp
-            expected["truth"] = cfg.imu_rate_hz
+        if self.core.grid:  # a simulation: the truth at every imu.truth_every-th IMU stamp
+            expected["truth"] = cfg.imu_rate_hz / (sc.imu.truth_every if peers else 1)
         self.health = InputHealth(expected, sc.nav.health_window_s,
                                   sc.nav.health_min_rate_fraction, sc.nav.health_stale_s)
         self.dropout = DropoutWatch()
@@ -269,12 +269,11 @@ class NavNode(Node):
                                               self._samples(rows)):
                 self.pub_state.publish(self.state_codec.encode(values))
             cov = rows.filter_cov
-            for i, stamp in enumerate(rows.stamp_ns.tolist()):
-                self.std_outputs.publish(stamp, rows.C_nb[i], rows.v_n[i],
-                                         float(rows.lat_rad[i]), float(rows.lon_rad[i]),
-                                         float(rows.h_m[i]),
-                                         None if cov is None else cov[i, :9, :9])
-                if cov is not None and rows.filter_est is not None:
+            self.std_outputs.publish(rows.stamp_ns.tolist(), rows.C_nb, rows.v_n, rows.lat_rad,
+                                     rows.lon_rad, rows.h_m,
+                                     None if cov is None else cov[:, :9, :9])
+            if cov is not None and rows.filter_est is not None:
+                for i, stamp in enumerate(rows.stamp_ns.tolist()):
                     self.pub_filter.publish(rc.filter_state_msg(
                         stamp, self.mode_id, rows.filter_est[i], cov[i]))
             self.published["state"] += len(rows)

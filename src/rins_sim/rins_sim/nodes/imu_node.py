@@ -12,8 +12,9 @@ Node ``imu``; publishes (relative names, reliable keep-all):
     orientation not provided (``orientation_covariance[0] = -1``); rate and acceleration
     covariances from the noise model (:func:`rins_sim.ros.convert.imu_covariances`).
 ``truth`` (``rins_msgs/NavState``, mode TRUTH)
-    the true body attitude, velocity and position at every IMU stamp, ``k = 0 .. n``, that
-    the navigation errors are measured against (published before sample ``k``).
+    the true body attitude, velocity and position that the navigation errors are measured
+    against, at the IMU stamps ``k = 0, N, 2N, ..`` and ``n`` (``N = imu.truth_every``; 1:
+    every stamp), published before sample ``k``.
 
 Parameters: the ``imu`` section and the whole shared section of the scenario table. The
 turntable motion (which the gyros sense) is read at start-up from the ``turntable`` node of
@@ -73,12 +74,14 @@ class ImuNode(SimNode):
         self.pub_imu = self.create_publisher(Imu, "imu/data", qos)
         self.pub_truth = self.create_publisher(NavState, "truth", qos)
         self.next_k = 0  # next index to publish (truth k, then IMU sample k for k >= 1)
+        self.truth_every = sc.imu.truth_every
+        self._truth_next = 0  # next index whose truth (if any) is still to be published
         self.truth_published = 0
         self.imu_published = 0
         self._k0 = 0  # first index of the current chunk
         self._omega: list[list[float]] = []
         self._f: list[list[float]] = []
-        self._truth: list[bytes] = []
+        self._truth: list[bytes | None] = []  # None: no truth message at that index
         self.start_publishing([self.pub_imu, self.pub_truth], self.grid,
                               sc.imu.wait_for_subscribers, sc.imu.wait_timeout_s)
         self.get_logger().info(
@@ -94,11 +97,16 @@ class ImuNode(SimNode):
             pad = m - n_imu
             self._omega = np.concatenate([np.zeros((pad, 3)), s.omega_is_s]).tolist()
             self._f = np.concatenate([np.zeros((pad, 3)), s.f_s]).tolist()
-        truth = self.world.truth(ks * self.grid.dt_s)
-        values = rc.nav_state_values(
-            [self.grid.stamp_ns(int(i)) for i in ks], NavState.MODE_TRUTH, truth.C_nb,
-            truth.v_n, truth.lat_rad, truth.lon_rad, truth.h_m, ks.tolist())
-        self._truth = [self.truth_codec.encode(v) for v in values]
+        self._truth = [None] * m
+        at = np.nonzero((ks % self.truth_every == 0) | (ks == self.stream.n_total))[0]
+        if at.shape[0]:
+            kt = ks[at]
+            truth = self.world.truth(kt * self.grid.dt_s)
+            values = rc.nav_state_values(
+                [self.grid.stamp_ns(int(i)) for i in kt], NavState.MODE_TRUTH, truth.C_nb,
+                truth.v_n, truth.lat_rad, truth.lon_rad, truth.h_m, kt.tolist())
+            for i, v in zip(at.tolist(), values, strict=True):
+                self._truth[i] = self.truth_codec.encode(v)
         self._k0 = k
 
     def publish_due(self, k_due: int, budget: int) -> bool:
@@ -111,10 +119,13 @@ class ImuNode(SimNode):
             if not 0 <= i < len(self._truth):
                 self._generate(k, min(target - k + 1, budget))
                 i = 0
-            if self.truth_published <= k:
-                if not self.safe_publish(self.pub_truth, self._truth[i]):
-                    return False
-                self.truth_published = k + 1
+            if self._truth_next <= k:
+                data = self._truth[i]
+                if data is not None:
+                    if not self.safe_publish(self.pub_truth, data):
+                        return False
+                    self.truth_published += 1
+                self._truth_next = k + 1
             if k >= 1:
                 data = self.codec.encode([*rc.stamp_values(self.grid.stamp_ns(k)),
                                           *self._omega[i], *self._f[i]])

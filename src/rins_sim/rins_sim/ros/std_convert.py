@@ -1,7 +1,10 @@
 """Standard ROS messages of rins data: Odometry, NavSatFix, JointState.
 
 Pure functions (no node, no DDS). The frame math (NED/FRD to ENU/FLU) is in
-:mod:`rins_sim.world.enu`; here numbers are only copied into fields and back.
+:mod:`rins_sim.world.enu`; here numbers are only copied into fields and back. Each stream
+is written through a fixed-layout codec (:class:`rins_sim.ros.convert.FixedCdr`: the field
+values are packed into a serialized template); the ``*_msg`` functions give the message
+objects of the same bytes.
 
 ``nav_msgs/Odometry`` (REP 103 / REP 105)
     ``header.frame_id``: the fixed local ENU frame L at the start position
@@ -9,7 +12,7 @@ Pure functions (no node, no DDS). The frame math (NED/FRD to ENU/FLU) is in
     (``shared.body_frame_id``, the root link of the URDF, :mod:`rins_sim.world.urdf`);
     ``pose.pose``: body position in L [m] and the quaternion of ``C_lf`` (FLU to L);
     ``twist.twist``: ground velocity [m/s] and angular rate relative to L [rad/s], both in
-    body FLU axes. Covariances are zero: the strapdown navigation does not estimate them.
+    body FLU axes. Covariances are zero unless a navigation filter estimates them.
 ``sensor_msgs/NavSatFix``
     WGS-84 latitude and longitude [deg], ellipsoidal height [m] (``altitude``),
     ``status.status = STATUS_FIX`` (a position is available; no GNSS service,
@@ -22,68 +25,117 @@ Pure functions (no node, no DDS). The frame math (NED/FRD to ENU/FLU) is in
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
-from geometry_msgs.msg import Point, Quaternion, Vector3
 from nav_msgs.msg import Odometry
 from numpy.typing import ArrayLike, NDArray
 from sensor_msgs.msg import JointState, NavSatFix, NavSatStatus
+from std_msgs.msg import Header
 
-from rins_sim.ros.convert import FixedCdr, from_time, stamp_values, to_time
+from rins_sim.ros.convert import FixedCdr, from_time, stamp_values
 from rins_sim.world import frames
 from rins_sim.world.enu import LocalEnu, velocity_ned
 
 FloatArray = NDArray[np.float64]
 
 
-def _vec(v: ArrayLike) -> Vector3:
-    x = np.asarray(v, dtype=float)
-    return Vector3(x=float(x[0]), y=float(x[1]), z=float(x[2]))
-
-
 def _arr(v: Any) -> FloatArray:
     return np.array([v.x, v.y, v.z], dtype=float)
+
+
+_XYZ = ("x", "y", "z")
+_ODOMETRY_FIELDS: tuple[tuple[str, str], ...] = (
+    ("header.stamp.sec", "i"), ("header.stamp.nanosec", "I"),
+    *((f"pose.pose.position.{c}", "d") for c in _XYZ),
+    *((f"pose.pose.orientation.{c}", "d") for c in (*_XYZ, "w")),
+    *((f"pose.covariance[{i}]", "d") for i in range(36)),
+    *((f"twist.twist.linear.{c}", "d") for c in _XYZ),
+    *((f"twist.twist.angular.{c}", "d") for c in _XYZ),
+    *((f"twist.covariance[{i}]", "d") for i in range(36)),
+)
+_FIX_FIELDS: tuple[tuple[str, str], ...] = (
+    ("header.stamp.sec", "i"), ("header.stamp.nanosec", "I"),
+    ("latitude", "d"), ("longitude", "d"), ("altitude", "d"),
+    *((f"position_covariance[{i}]", "d") for i in range(9)),
+    ("position_covariance_type", "B"),
+)
+_ZEROS_36 = (0.0,) * 36
+
+
+@functools.lru_cache(maxsize=16)
+def odometry_codec(frame_id: str, child_frame_id: str) -> FixedCdr:
+    """:class:`FixedCdr` of an ``Odometry`` stream (values: :func:`odometry_fields`)."""
+    return FixedCdr(Odometry(header=Header(frame_id=frame_id), child_frame_id=child_frame_id),
+                    _ODOMETRY_FIELDS)
+
+
+@functools.lru_cache(maxsize=16)
+def navsatfix_codec(frame_id: str) -> FixedCdr:
+    """:class:`FixedCdr` of a ``NavSatFix`` stream (values: :func:`navsatfix_fields`)."""
+    status = NavSatStatus(status=NavSatStatus.STATUS_FIX, service=0)
+    return FixedCdr(NavSatFix(header=Header(frame_id=frame_id), status=status), _FIX_FIELDS)
+
+
+def odometry_fields(stamp_ns: int, p_l: Sequence[float], q_lf: Sequence[float],
+                    v_f: Sequence[float], omega_f: Sequence[float],
+                    pose_cov: Sequence[float] | None = None,
+                    twist_cov: Sequence[float] | None = None) -> list[Any]:
+    """:func:`odometry_codec` values of one state (module docstring).
+
+    Parameters
+    ----------
+    stamp_ns : int
+    p_l : sequence of float, shape (3,)
+        Body position in the ENU frame L [m].
+    q_lf : sequence of float, shape (4,)
+        Quaternion ``(w, x, y, z)`` of ``C_lf`` (FLU body to L).
+    v_f, omega_f : sequence of float, shape (3,)
+        Ground velocity [m/s] and angular rate relative to L [rad/s], FLU axes.
+    pose_cov, twist_cov : sequence of float, shape (36,), optional
+        Covariances (a navigation filter's, :func:`rins_sim.world.enu.std_covariances`);
+        zeros (unknown) without.
+    """
+    w, x, y, z = q_lf
+    return [*stamp_values(stamp_ns), *p_l, x, y, z, w,
+            *(_ZEROS_36 if pose_cov is None else pose_cov), *v_f, *omega_f,
+            *(_ZEROS_36 if twist_cov is None else twist_cov)]
+
+
+def navsatfix_fields(stamp_ns: int, lat_rad: float, lon_rad: float, h_m: float,
+                     cov_enu: Sequence[float] | None = None) -> list[Any]:
+    """:func:`navsatfix_codec` values of a WGS-84 position (module docstring).
+
+    ``cov_enu`` (shape (9,), east/north/up [m^2]) sets ``position_covariance`` with type
+    KNOWN; without it the type is UNKNOWN.
+    """
+    if cov_enu is None:
+        cov, kind = (0.0,) * 9, NavSatFix.COVARIANCE_TYPE_UNKNOWN
+    else:
+        cov, kind = cov_enu, NavSatFix.COVARIANCE_TYPE_KNOWN
+    return [*stamp_values(stamp_ns), math.degrees(float(lat_rad)),
+            math.degrees(float(lon_rad)), float(h_m), *cov, kind]
 
 
 def odometry_msg(stamp_ns: int, frame_id: str, child_frame_id: str, p_l: ArrayLike,
                  C_lf: ArrayLike, v_f: ArrayLike, omega_f: ArrayLike,
                  pose_cov: ArrayLike | None = None,
                  twist_cov: ArrayLike | None = None) -> Odometry:
-    """An ``Odometry`` (module docstring).
+    """An ``Odometry`` message object of one state (:func:`odometry_fields`).
 
-    Parameters
-    ----------
-    stamp_ns : int
-    frame_id, child_frame_id : str
-        The fixed ENU frame L and the FLU body frame.
-    p_l : array_like, shape (3,)
-        Body position in L [m].
-    C_lf : array_like, shape (3, 3)
-        FLU body to L.
-    v_f, omega_f : array_like, shape (3,)
-        Ground velocity [m/s] and angular rate relative to L [rad/s], FLU axes.
-    pose_cov, twist_cov : array_like, shape (36,), optional
-        Covariances (a navigation filter's, :func:`rins_sim.world.enu.std_covariances`);
-        zeros (unknown) without.
+    ``C_lf``, shape (3, 3), is FLU body to L; the other arguments as there.
     """
-    m = Odometry()
-    m.header.stamp = to_time(stamp_ns)
-    m.header.frame_id = frame_id
-    m.child_frame_id = child_frame_id
-    p = np.asarray(p_l, dtype=float)
-    m.pose.pose.position = Point(x=float(p[0]), y=float(p[1]), z=float(p[2]))
-    w, x, y, z = (float(c) for c in frames.dcm_to_quat(np.asarray(C_lf, dtype=float)))
-    m.pose.pose.orientation = Quaternion(x=x, y=y, z=z, w=w)
-    m.twist.twist.linear = _vec(v_f)
-    m.twist.twist.angular = _vec(omega_f)
-    if pose_cov is not None:
-        m.pose.covariance = [float(x) for x in np.asarray(pose_cov, dtype=float).ravel()]
-    if twist_cov is not None:
-        m.twist.covariance = [float(x) for x in np.asarray(twist_cov, dtype=float).ravel()]
-    return m
+    codec = odometry_codec(frame_id, child_frame_id)
+    q = frames.dcm_to_quat(np.asarray(C_lf, dtype=float)).tolist()
+    values = odometry_fields(
+        stamp_ns, np.asarray(p_l, dtype=float).tolist(), q, np.asarray(v_f, dtype=float).tolist(),
+        np.asarray(omega_f, dtype=float).tolist(),
+        None if pose_cov is None else np.asarray(pose_cov, dtype=float).ravel().tolist(),
+        None if twist_cov is None else np.asarray(twist_cov, dtype=float).ravel().tolist())
+    return codec.deserialize(codec.encode(values))
 
 
 def odometry_values(msg: Odometry) -> tuple[int, FloatArray, FloatArray, FloatArray, FloatArray]:
@@ -111,23 +163,11 @@ def ned_from_odometry(msg: Odometry, local: LocalEnu
 
 def navsatfix_msg(stamp_ns: int, frame_id: str, lat_rad: float, lon_rad: float,
                   h_m: float, cov_enu: ArrayLike | None = None) -> NavSatFix:
-    """A ``NavSatFix`` of a WGS-84 position (module docstring).
-
-    ``cov_enu`` (shape (9,), east/north/up [m^2]) sets ``position_covariance`` with type
-    KNOWN; without it the type is UNKNOWN.
-    """
-    m = NavSatFix()
-    m.header.stamp = to_time(stamp_ns)
-    m.header.frame_id = frame_id
-    m.status = NavSatStatus(status=NavSatStatus.STATUS_FIX, service=0)
-    m.latitude = math.degrees(float(lat_rad))
-    m.longitude = math.degrees(float(lon_rad))
-    m.altitude = float(h_m)
-    m.position_covariance_type = NavSatFix.COVARIANCE_TYPE_UNKNOWN
-    if cov_enu is not None:
-        m.position_covariance = [float(x) for x in np.asarray(cov_enu, dtype=float).ravel()]
-        m.position_covariance_type = NavSatFix.COVARIANCE_TYPE_KNOWN
-    return m
+    """A ``NavSatFix`` message object of a WGS-84 position (:func:`navsatfix_fields`)."""
+    codec = navsatfix_codec(frame_id)
+    cov = None if cov_enu is None else np.asarray(cov_enu, dtype=float).ravel().tolist()
+    return codec.deserialize(codec.encode(navsatfix_fields(stamp_ns, lat_rad, lon_rad, h_m,
+                                                           cov)))
 
 
 def navsatfix_values(msg: NavSatFix) -> tuple[int, float, float, float]:

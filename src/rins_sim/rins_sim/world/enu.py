@@ -210,7 +210,7 @@ def velocity_ned(C_nb: ArrayLike, v_f: ArrayLike) -> FloatArray:
     return np.einsum("...ij,...j->...i", np.asarray(C_nb, dtype=float), v_b)
 
 
-def angular_rate_flu(C_lf_prev: ArrayLike, C_lf: ArrayLike, dt_s: float) -> FloatArray:
+def angular_rate_flu(C_lf_prev: ArrayLike, C_lf: ArrayLike, dt_s: ArrayLike) -> FloatArray:
     """Mean angular rate of the body relative to L over ``dt_s``, in body FLU [rad/s].
 
     ``rotvec(C_lf_prev^T C_lf) / dt``: exact for a constant rate (constant axis in the body),
@@ -218,17 +218,17 @@ def angular_rate_flu(C_lf_prev: ArrayLike, C_lf: ArrayLike, dt_s: float) -> Floa
 
     Parameters
     ----------
-    C_lf_prev, C_lf : array_like, shape (3, 3)
-        Attitudes (FLU to L) at the start and end of the interval.
-    dt_s : float
-        Interval [s], > 0.
+    C_lf_prev, C_lf : array_like, shape (..., 3, 3)
+        Attitudes (FLU to L) at the start and end of each interval.
+    dt_s : array_like, shape (...)
+        Intervals [s], > 0.
 
     Returns
     -------
-    ndarray, shape (3,)
+    ndarray, shape (..., 3)
     """
-    dC = np.asarray(C_lf_prev, dtype=float).T @ np.asarray(C_lf, dtype=float)
-    return dcm_to_rotvec(dC) / dt_s
+    dC = np.swapaxes(np.asarray(C_lf_prev, dtype=float), -1, -2) @ np.asarray(C_lf, dtype=float)
+    return dcm_to_rotvec(dC) / np.asarray(dt_s, dtype=float)[..., None]
 
 
 def std_covariances(P_nav: ArrayLike, C_nb: ArrayLike

@@ -264,6 +264,11 @@ PARAMS: tuple[ParamSpec, ...] = (
     ParamSpec("imu", "run", "integer", -1, "Run of a campaign: -1 = a single run (noise from "
               "seed alone); i >= 0 = run i of the campaign with this seed (unit and noise "
               "from SeedSequence(seed, spawn_key=(i, ...)))", "", -1, 2**31 - 1),
+    ParamSpec("imu", "truth_every", "integer", 1, "Live node: the truth topic carries every "
+              "N-th IMU stamp (k = 0, N, 2N, ... and the last); 1 = every stamp. A navigation "
+              "node needs the truth at its output rows only, so N must divide imu.rate_hz / "
+              "nav.output_rate_hz; rins run sets that step when it does not record", "", 1,
+              1_000_000),
     # --- nav ----------------------------------------------------------------------------------
     _s("nav", "mode", "rins", "Navigation mode: cins = IMU fixed to the body (C_bs = I); "
        "rins = encoder angles transform the IMU data to the body", ("cins", "rins")),
@@ -517,6 +522,7 @@ class ImuConfig:
     gyro_rrw_dphpsh: float
     accel_rrw_mps2psh: float
     run: int
+    truth_every: int
 
 
 @dataclass(frozen=True)
@@ -1043,6 +1049,9 @@ def _cross_check(s: Scenario, cite: Cite | None = None,
       is allowed: each row is the sample nearest ``j / output_rate_hz`` (at most half an IMU
       interval off, the ``t_s`` column gives the exact stamp) and the mean row rate is the
       one asked for.
+    * ``imu.truth_every > 1`` needs a whole number of IMU samples between output rows that
+      it divides (:func:`row_step`): a live navigation node measures its errors at the rows
+      against the truth messages, and a row without one would have no errors.
     * The encoder rate against the table motion and ``nav.max_encoder_gap_s``:
       :func:`_check_encoder`.
 
@@ -1100,6 +1109,15 @@ def _cross_check(s: Scenario, cite: Cite | None = None,
         raise ConfigError(f"{cite('nav.output_rate_hz')} is faster than "
                           f"{cite('imu.rate_hz')}: the rows are IMU samples, so they would "
                           f"come at the IMU rate; rule: output_rate_hz <= imu.rate_hz")
+    if knows("imu", "nav") and s.imu.truth_every > 1 and (
+        row_step(s) == 0 or row_step(s) % s.imu.truth_every
+    ):
+        raise ConfigError(f"{cite('imu.truth_every')} does not fit {cite('nav.output_rate_hz')} "
+                          f"and {cite('imu.rate_hz')}: the truth would come every "
+                          f"{s.imu.truth_every} IMU samples, the rows need it every "
+                          f"{s.imu.rate_hz / s.nav.output_rate_hz:g}; rule: imu.rate_hz / "
+                          f"output_rate_hz is a whole multiple of truth_every (or truth_every "
+                          f"= 1)")
     if knows("turntable"):
         _check_encoder(s, cite, with_nav=knows("nav"))
     if knows("nav"):
@@ -1109,6 +1127,18 @@ def _cross_check(s: Scenario, cite: Cite | None = None,
     if s.nav.odom_frame_id in ("", w.body_frame_id, w.sensor_frame_id):
         raise ConfigError(f"{cite('nav.odom_frame_id')} must be a frame id other than "
                           f"{cite('shared.body_frame_id')} and {cite('shared.sensor_frame_id')}")
+
+
+def row_step(s: Scenario) -> int:
+    """IMU samples between two output rows when that is a whole number, else 0.
+
+    The output rows are the samples ``rint(j step)``, ``step = imu.rate_hz /
+    nav.output_rate_hz`` in floating point, and the last; with a whole step ``m`` they are
+    ``j m``, so a truth published at every N-th sample (``imu.truth_every``) covers them
+    when N divides ``m``.
+    """
+    step = s.imu.rate_hz / s.nav.output_rate_hz  # the float the rows are computed from
+    return int(step) if step == math.floor(step) else 0
 
 
 def _multiple(a: float, b: float) -> bool:

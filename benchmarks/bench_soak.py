@@ -86,7 +86,8 @@ def _proc_sample(pid: int) -> tuple[int, float] | None:
 
 
 def soak(duration_s: float, rate_hz: float, params: str, warmup_s: float, window_s: float,
-         log_dir: str | None = None, timeout_s: float | None = None) -> dict[str, Any]:
+         log_dir: str | None = None, timeout_s: float | None = None,
+         sets: list[str] | None = None) -> dict[str, Any]:
     """One soak run; the figures (see the module docstring)."""
     import rclpy
     from diagnostic_msgs.msg import DiagnosticArray
@@ -102,6 +103,8 @@ def soak(duration_s: float, rate_hz: float, params: str, warmup_s: float, window
             "--quiet", "--duration", repr(float(duration_s)),
             "--set", f"imu.rate_hz={float(rate_hz)!r}",
             "--set", f"turntable.encoder_rate_hz={float(rate_hz)!r}"]
+    for item in sets or []:
+        argv += ["--set", item]
     if log_dir:
         argv += ["--log-dir", log_dir]
     proc = subprocess.Popen(argv, cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
@@ -231,6 +234,8 @@ def _figures(status: int, out: str, diag: dict[str, dict[str, str]],
 def _print(r: dict[str, Any]) -> None:
     print(f"soak: both stacks at {r['rate_hz']:g} Hz, wall clock, {r['duration_s']:g} s "
           f"(exit {r['exit']}; warm-up {r['warmup_s']:g} s, windows of {r['window_s']:g} s)")
+    if r.get("sets"):
+        print("  overrides: " + " ".join(r["sets"]))
     for mode, st in r["stacks"].items():
         drops = ", ".join(f"{k} {v}" for k, v in st["drops"].items())
         print(f"  /{mode}: {st['state']}; drops: {drops}; rejected {st['rejected']}; "
@@ -264,6 +269,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--window", type=float, default=None, metavar="S",
                    help="latency window (default min(60, duration / 4))")
     p.add_argument("--params", default=str(REPO / "config" / "default.yaml"))
+    p.add_argument("--set", action="append", default=[], metavar="SECTION.NAME=VALUE",
+                   help="a scenario override for the run (repeatable), e.g. "
+                        "nav.output_history=500")
     p.add_argument("--log-dir", default=None)
     p.add_argument("--timeout", type=float, default=None, metavar="S",
                    help="stop the run (SIGTERM) after S seconds of wall time "
@@ -275,7 +283,9 @@ def main(argv: list[str] | None = None) -> int:
     quarter = min(60.0, args.duration / 4.0)
     r = soak(args.duration, args.rate_hz, args.params,
              quarter if args.warmup is None else args.warmup,
-             quarter if args.window is None else args.window, args.log_dir, args.timeout)
+             quarter if args.window is None else args.window, args.log_dir, args.timeout,
+             args.set)
+    r["sets"] = args.set
     if args.json:
         print(json.dumps(r))
     else:

@@ -19,7 +19,7 @@ from rins_msgs.msg import EncoderReading, NavError, NavState
 from rins_nav.core.offline import run_offline
 from rins_nav.nodes.nav_node import REJECT_KINDS, NavNode
 from rins_sim.ros import convert as rc
-from rins_sim.ros.node import data_qos
+from rins_sim.ros.node import data_qos, output_qos
 from rins_sim.world.grid import SampleGrid
 from rins_sim.world.scenario import load_scenario
 from rins_sim.world.simulate import simulate
@@ -182,3 +182,23 @@ def test_a_missing_sample_is_given_up_after_max_wait(stack):
     feeder.send_imu([6])  # too late now: refused, the solution goes on
     spin_until(ex, lambda: nav.rejects.counts["time_backwards"] == 1, 5.0)
     assert nav.k_done == 9
+
+
+@pytest.mark.parametrize("stack", [{"output_history": 3}], indirect=True)
+def test_late_subscribers_get_the_last_output_history_rows(stack, ros_node):
+    """nav.output_history bounds what each output keeps for late subscribers (and with it
+    the node's memory): one that joins after the run gets the last 3 rows, in order."""
+    nav, feeder, ex, errors, scenario = stack
+    n, n_enc = scenario.n_imu_samples, len(feeder.sim.encoder.t_s)
+    assert nav.pub_state.qos_profile.depth == nav.pub_error.qos_profile.depth == 3
+    assert all(p.qos_profile.depth == 3 for p in nav.std_outputs.publishers)
+    feeder.send_truth(range(n + 1))
+    feeder.send_enc(range(n_enc))
+    feeder.send_imu(range(1, n + 1))
+    spin_until(ex, lambda: nav.state == "done" and n in errors, 30.0,
+               what=lambda: f"k_done {nav.k_done}, state {nav.state}")
+    late: list[NavError] = []
+    ros_node.create_subscription(NavError, "nav/error", late.append, output_qos())
+    spin_until(ex, lambda: len(late) >= 3, 20.0, what=lambda: f"{len(late)} late rows")
+    rows = sorted(errors)
+    assert [m.imu_samples for m in late[:3]] == rows[-3:]

@@ -117,20 +117,20 @@ class NavNode(Node):
                 np.deg2rad(sc.turntable.encoder_resolution_deg) if peers else 0.0)
         self.state_codec = rc.nav_state_codec()
         qos = ros_node.data_qos(best_effort=sc.nav.input_reliability == "best_effort")
-        self.pub_state = self.create_publisher(NavState, "nav/state", ros_node.output_qos())
-        self.pub_error = self.create_publisher(NavError, "nav/error", ros_node.output_qos())
+        out_qos = ros_node.output_qos(sc.nav.output_history)
+        self.pub_state = self.create_publisher(NavState, "nav/state", out_qos)
+        self.pub_error = self.create_publisher(NavError, "nav/error", out_qos)
         ini = cfg.initial  # the local ENU frame of nav/odometry sits at the start
         self.std_outputs = StdOutputs(self, StdMessages(
             ini.lat_rad, ini.lon_rad, ini.h_m, sc.nav.odom_frame_id, sc.world.body_frame_id,
-            sc.nav.fix_frame_id))
+            sc.nav.fix_frame_id), out_qos)
         self.create_subscription(Imu, "imu/data", self._on_imu, qos, raw=True)
         if cfg.rins:
             self.create_subscription(EncoderReading, "encoder", self._on_encoder, qos,
                                      raw=True)
         self.create_subscription(NavState, "truth", self._on_truth, qos, raw=True)
         if cfg.filter is not None:
-            self.pub_filter = self.create_publisher(FilterState, "nav/filter",
-                                                    ros_node.output_qos())
+            self.pub_filter = self.create_publisher(FilterState, "nav/filter", out_qos)
             if cfg.filter.fix_every and cfg.filter.fix_source == "topic":
                 self.create_subscription(NavSatFix, FIX_INPUT_TOPIC, self._on_fix, qos)
         expected = {"imu/data": cfg.imu_rate_hz}

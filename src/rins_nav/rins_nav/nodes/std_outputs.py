@@ -13,8 +13,8 @@ same stamps:
 
 :class:`StdMessages` builds the messages (no node), :class:`StdOutputs` publishes them. Frame
 math: :mod:`rins_sim.world.enu`; fields: :mod:`rins_sim.ros.std_convert`. QoS: the
-navigation outputs' (:func:`rins_sim.ros.node.output_qos`: reliable, keep-all, transient
-local).
+navigation outputs' (:func:`rins_sim.ros.node.output_qos`: reliable, transient local, the
+last ``nav.output_history`` rows).
 """
 
 from __future__ import annotations
@@ -155,11 +155,13 @@ class StdOutputs:
         The navigation node (topics are relative to its namespace).
     messages : StdMessages
         What to publish (origin, frame ids).
+    qos : rclpy.qos.QoSProfile, optional
+        The navigation outputs' (default :func:`rins_sim.ros.node.output_qos`).
     """
 
-    def __init__(self, node: Any, messages: StdMessages) -> None:
+    def __init__(self, node: Any, messages: StdMessages, qos: Any = None) -> None:
         self.std = messages
-        qos = ros_node.output_qos()
+        qos = ros_node.output_qos() if qos is None else qos
         self.pub_odometry = node.create_publisher(Odometry, ODOMETRY_TOPIC, qos)
         self.pub_fix = node.create_publisher(NavSatFix, FIX_TOPIC, qos)
         self.published = 0

@@ -72,17 +72,18 @@ def data_qos(best_effort: bool = False, transient_local: bool = False,
 
 
 OUTPUT_HISTORY = 10_000
-"""Rows each navigation output keeps for late or slow subscribers (1000 s at 10 Hz)."""
+"""Default of ``nav.output_history``: rows each navigation output keeps (1000 s at 10 Hz)."""
 
 
-def output_qos() -> QoSProfile:
+def output_qos(history: int = OUTPUT_HISTORY) -> QoSProfile:
     """QoS of the navigation outputs: reliable, transient local, keep the last rows.
 
-    Late subscribers (a recorder, a viewer) still get the last :data:`OUTPUT_HISTORY` rows,
-    and a node's memory stays bounded however long it runs (keep-all kept every row of
-    the run in the publisher's history).
+    Late subscribers (a recorder, a viewer) still get the last ``history`` rows
+    (``nav.output_history`` for a navigation node's publishers), and a node's memory stays
+    bounded however long it runs (keep-all kept every row of the run in the publisher's
+    history); until the history is full it grows by the rows it keeps.
     """
-    return data_qos(transient_local=True, keep_last=OUTPUT_HISTORY)
+    return data_qos(transient_local=True, keep_last=history)
 
 
 def diagnostics_qos() -> QoSProfile:

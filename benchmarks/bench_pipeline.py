@@ -73,6 +73,7 @@ def run_rate(rate_hz: float, duration_s: float, mode: str, params: str, timeout_
     from diagnostic_msgs.msg import DiagnosticArray
     from rclpy.executors import SingleThreadedExecutor
 
+    from rins_nav.live.pipeline import terminate
     from rins_sim.ros.node import DIAGNOSTICS_TOPIC, diagnostic_values
 
     ctx = rclpy.Context()
@@ -115,6 +116,7 @@ def run_rate(rate_hz: float, duration_s: float, mode: str, params: str, timeout_
     finally:
         node.destroy_node()
         ctx.try_shutdown()
+        terminate([proc], (60.0, 10.0))  # interrupted here: the run must not outlive us
     nav = diag.get(nav_key, {})
     imu = diag.get(f"{ns}/imu", {})
     tt = diag.get(f"{ns}/turntable", {})

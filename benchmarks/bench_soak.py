@@ -12,7 +12,7 @@ picks for itself (read from its first line), and prints:
   simulator's start; the start itself is taken from the earliest row, so the figure is the
   delay beyond the best row: receipt, integration, publication, delivery); p50 / p99 of the
   first window after the warm-up and of the last, and their ratio (within 2x expected);
-  also the navigator's own receipt-to-integration p50 / p99 (whole run, ``/diagnostics``);
+  the p99 of every window (the trend); also the navigator's own receipt-to-integration p50 / p99 (whole run, ``/diagnostics``);
 * memory: every process's resident set (``/proc/<pid>/status``) after the warm-up and at the
   end of the run, and the growth (under 5 % expected);
 * CPU: each process's CPU time over the run, as a share of one core (``/proc/<pid>/stat``).
@@ -95,6 +95,7 @@ def soak(duration_s: float, rate_hz: float, params: str, warmup_s: float, window
     from rclpy.signals import SignalHandlerOptions
 
     from rins_msgs.msg import NavError
+    from rins_nav.live.pipeline import terminate
     from rins_sim.ros.node import DIAGNOSTICS_TOPIC, diagnostic_values, output_qos
 
     env = dict(os.environ)
@@ -162,6 +163,7 @@ def soak(duration_s: float, rate_hz: float, params: str, warmup_s: float, window
         ex.shutdown()
         node.destroy_node()
         ctx.try_shutdown()
+        terminate([proc], (60.0, 10.0))  # interrupted here: the run must not outlive us
     r = _figures(proc.returncode, out, diag, arrivals, names, samples, rate_hz, warmup_s,
                  window_s, duration_s)
     r["timed_out_s"] = limit if stopped else None
@@ -198,6 +200,10 @@ def _figures(status: int, out: str, diag: dict[str, dict[str, str]],
                     p50, p99 = np.percentile(w * 1e3, [50.0, 99.0])
                     windows[key] = {"rows": int(len(w)), "p50_ms": float(p50),
                                     "p99_ms": float(p99)}
+            edges = np.arange(warmup_s, duration_s, window_s)
+            windows["p99_by_window_ms"] = [
+                float(np.percentile(delay[(t_row >= a) & (t_row < a + window_s)] * 1e3, 99.0))
+                for a in edges if np.any((t_row >= a) & (t_row < a + window_s))]
             if "first" in windows and "last" in windows and windows["first"]["p99_ms"] > 0:
                 windows["p99_ratio"] = windows["last"]["p99_ms"] / windows["first"]["p99_ms"]
         stacks[mode] = {
@@ -245,6 +251,9 @@ def _print(r: dict[str, Any]) -> None:
             print(f"    output delay p50 / p99: first window {w['first']['p50_ms']:.2f} / "
                   f"{w['first']['p99_ms']:.2f} ms, last window {w['last']['p50_ms']:.2f} / "
                   f"{w['last']['p99_ms']:.2f} ms (p99 last/first {w.get('p99_ratio', 0):.2f})")
+        if w.get("p99_by_window_ms"):
+            print("    p99 by window [ms]: "
+                  + " ".join(f"{x:.0f}" for x in w["p99_by_window_ms"]))
         print(f"    navigator receipt -> integration (whole run) p50 "
               f"{st['nav_latency_p50_ms']:.3f} ms, p99 {st['nav_latency_p99_ms']:.3f} ms")
     for name, p in sorted(r["processes"].items()):

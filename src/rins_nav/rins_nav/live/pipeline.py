@@ -778,24 +778,37 @@ class Pipeline:
 
 
 def _terminate(children: list[Child], waits: tuple[float, float]) -> None:
-    """SIGINT, then SIGTERM, then SIGKILL, each after a bounded wait for the exits."""
-    live = [c for c in children if c.proc.poll() is None]
+    """:func:`terminate` of the children's processes."""
+    terminate([c.proc for c in children], waits)
+
+
+def terminate(procs: list[subprocess.Popen], waits: tuple[float, float]) -> None:
+    """SIGINT, then SIGTERM, then SIGKILL, each after a bounded wait for the exits.
+
+    Parameters
+    ----------
+    procs : list of subprocess.Popen
+        Those still running get the signals.
+    waits : (float, float)
+        Waits after SIGINT and after SIGTERM [s] (5 s after SIGKILL).
+    """
+    live = [p for p in procs if p.poll() is None]
     for sig, wait in ((signal.SIGINT, waits[0]), (signal.SIGTERM, waits[1]),
                       (signal.SIGKILL, 5.0)):
         if not live:
             return
-        for c in live:
+        for p in live:
             try:
-                c.proc.send_signal(sig)
+                p.send_signal(sig)
             except ProcessLookupError:
                 pass
         deadline = time.monotonic() + wait
-        for c in live:
+        for p in live:
             try:
-                c.proc.wait(timeout=max(0.0, deadline - time.monotonic()))
+                p.wait(timeout=max(0.0, deadline - time.monotonic()))
             except subprocess.TimeoutExpired:
                 pass
-        live = [c for c in live if c.proc.poll() is None]
+        live = [p for p in live if p.poll() is None]
 
 
 class ChildFailed(Exception):

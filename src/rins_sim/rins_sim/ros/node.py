@@ -23,6 +23,7 @@ from typing import TYPE_CHECKING, Any
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 
 from rins_sim.errors import ConfigError
+from rins_sim.world.scenario import param
 
 if TYPE_CHECKING:
     from rclpy.node import Node
@@ -71,8 +72,9 @@ def data_qos(best_effort: bool = False, transient_local: bool = False,
                       else DurabilityPolicy.VOLATILE)
 
 
-OUTPUT_HISTORY = 10_000
-"""Default of ``nav.output_history``: rows each navigation output keeps (1000 s at 10 Hz)."""
+OUTPUT_HISTORY: int = param("nav", "output_history").default
+"""Default of ``nav.output_history``: rows each navigation output keeps (2000: 200 s at
+10 Hz)."""
 
 
 def output_qos(history: int = OUTPUT_HISTORY) -> QoSProfile:

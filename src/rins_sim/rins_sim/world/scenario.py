@@ -411,7 +411,7 @@ PARAMS: tuple[ParamSpec, ...] = (
     _d("nav", "health_stale_s", 3.0, "Live node: /diagnostics ERROR when an input that has "
        "started and not finished had no message for this long (wall clock)", "s", 0.1,
        3600.0),
-    ParamSpec("nav", "output_history", "integer", 10_000, "Live node: rows each navigation "
+    ParamSpec("nav", "output_history", "integer", 2_000, "Live node: rows each navigation "
               "output topic keeps for late and slow subscribers (reliable, transient local, "
               "keep last); the node's memory grows by about 2.6 kB per row until they are "
               "all kept", "", 1, 1_000_000),

@@ -59,6 +59,17 @@ Int64Array = NDArray[np.int64]
 RENAV_SECTIONS = ("nav",)
 
 
+def _on_grid(t_ns: Int64Array, grid: SampleGrid, topic: str) -> Int64Array:
+    """Sample indices of stamps; :class:`BagError` naming the first stamp off the grid."""
+    k = grid.indices(t_ns)
+    off = np.nonzero(k < 0)[0]
+    if off.size:
+        i = int(off[0])
+        raise BagError(f"{topic}: message {i} is stamped {int(t_ns[i])} ns, not on the grid "
+                       f"{grid.epoch_ns} ns + k / {grid.rate_hz:g} Hz of the scenario")
+    return k
+
+
 def indices(t_ns: Int64Array, grid: SampleGrid, topic: str, first: int) -> Int64Array:
     """Sample indices of stamps on a grid; they must run ``first, first + 1, ...``.
 
@@ -67,12 +78,7 @@ def indices(t_ns: Int64Array, grid: SampleGrid, topic: str, first: int) -> Int64
     BagError
         For a stamp off the grid, a gap, a duplicate or a wrong first index.
     """
-    k = grid.indices(t_ns)
-    off = np.nonzero(k < 0)[0]
-    if off.size:
-        i = int(off[0])
-        raise BagError(f"{topic}: message {i} is stamped {int(t_ns[i])} ns, not on the grid "
-                       f"{grid.epoch_ns} ns + k / {grid.rate_hz:g} Hz of the scenario")
+    k = _on_grid(t_ns, grid, topic)
     expected = np.arange(first, first + k.shape[0], dtype=np.int64)
     bad = np.nonzero(k != expected)[0]
     if bad.size:
@@ -95,12 +101,7 @@ def truth_indices(t_ns: Int64Array, grid: SampleGrid, topic: str) -> Int64Array:
     BagError
         For a stamp off the grid, a duplicate, a reordering or a first index other than 0.
     """
-    k = grid.indices(t_ns)
-    off = np.nonzero(k < 0)[0]
-    if off.size:
-        i = int(off[0])
-        raise BagError(f"{topic}: message {i} is stamped {int(t_ns[i])} ns, not on the grid "
-                       f"{grid.epoch_ns} ns + k / {grid.rate_hz:g} Hz of the scenario")
+    k = _on_grid(t_ns, grid, topic)
     if k.shape[0] == 0 or k[0] != 0:
         raise BagError(f"{topic}: the first truth is sample "
                        f"{int(k[0]) if k.shape[0] else 'none'}; a replay starts from the "

@@ -12,7 +12,8 @@ picks for itself (read from its first line), and prints:
   simulator's start; the start itself is taken from the earliest row, so the figure is the
   delay beyond the best row: receipt, integration, publication, delivery); p50 / p99 of the
   first window after the warm-up and of the last, and their ratio (within 2x expected);
-  the p99 of every window (the trend); also the navigator's own receipt-to-integration p50 / p99 (whole run, ``/diagnostics``);
+  the p99 of every window (the trend); also the navigator's own receipt-to-integration
+  p50 / p99 (whole run, ``/diagnostics``);
 * memory: every process's resident set (``/proc/<pid>/status``) after the warm-up and at the
   end of the run, and the growth (under 5 % expected);
 * CPU: each process's CPU time over the run, as a share of one core (``/proc/<pid>/stat``).

@@ -14,7 +14,7 @@ def test_ruff_check_is_clean():
     ruff = shutil.which("ruff", path=child_env()["PATH"])
     assert ruff, "ruff is not installed in the workspace venv"
     result = subprocess.run(
-        [ruff, "check", "--no-cache", "src", "test", "tools"],
+        [ruff, "check", "--no-cache", "src", "test", "tools", "benchmarks"],
         capture_output=True,
         text=True,
         cwd=REPO_ROOT,

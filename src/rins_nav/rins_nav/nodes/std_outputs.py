@@ -134,10 +134,15 @@ class StdMessages:
         Parameters
         ----------
         stamp_ns : int
+            The state's stamp (``nav/state``'s).
         C_nb : array_like, shape (3, 3)
+            Body (FRD) to NED.
         v_n : array_like, shape (3,)
+            Velocity, NED [m/s].
         lat_rad, lon_rad, h_m : float
+            Position, WGS-84.
         P_nav : array_like, shape (9, 9), optional
+            The filter's covariance of the attitude, velocity and position errors.
         """
         odom, fix = self.encode([stamp_ns], np.asarray(C_nb, dtype=float)[None],
                                 np.asarray(v_n, dtype=float)[None], [lat_rad], [lon_rad],

@@ -14,8 +14,8 @@ from std_msgs.msg import Header
 from rins_nav import cli
 from rins_nav.bag import export
 from rins_nav.bag.writer import BagWriter, stamp_ns
+from rins_nav.nodes.std_outputs import StdMessages
 from rins_sim.ros import convert as rc
-from rins_sim.ros import std_convert
 from rins_sim.world.frames import euler_to_dcm
 
 N = 30
@@ -36,13 +36,13 @@ def _messages(peer):
         ("/truth", "rins_msgs/msg/NavState"))}
     odo = []
     fix = []
+    std = StdMessages(0.6, 0.9, 12.0, "odom", "base_link")
     for k in range(N):
         C = euler_to_dcm(0.01 * k, -0.02 * k, 1.0 + 0.1 * k)
-        odo.append(std_convert.odometry_msg(10**9 + k * 10**7, "odom", "base_link",
-                                            [k * 1e-3, -k / 3.0, 7.0], C, [1.0, 1 / 3, 0.0],
-                                            [0.0, 0.0, -0.05]))
-        fix.append(std_convert.navsatfix_msg(10**9 + k * 10**7, "base_link", 0.6 + k * 1e-9,
-                                             0.9, 12.5))
+        o, f = std.messages(10**9 + k * 10**7, C, [1.0, 1 / 3, 0.0], 0.6 + k * 1e-9, 0.9,
+                            12.5 + k * 1e-3)
+        odo.append(o)
+        fix.append(f)
     out["/rins/nav/odometry"] = ("nav_msgs/msg/Odometry", odo)
     out["/rins/nav/fix"] = ("sensor_msgs/msg/NavSatFix", fix)
     out["/rins/joint_states"] = ("sensor_msgs/msg/JointState", [_joint_state(k)

@@ -3,8 +3,7 @@
 Pure functions (no node, no DDS). The frame math (NED/FRD to ENU/FLU) is in
 :mod:`rins_sim.world.enu`; here numbers are only copied into fields and back. Each stream
 is written through a fixed-layout codec (:class:`rins_sim.ros.convert.FixedCdr`: the field
-values are packed into a serialized template); the ``*_msg`` functions give the message
-objects of the same bytes.
+values are packed into a serialized template).
 
 ``nav_msgs/Odometry`` (REP 103 / REP 105)
     ``header.frame_id``: the fixed local ENU frame L at the start position
@@ -32,7 +31,7 @@ from typing import Any
 
 import numpy as np
 from nav_msgs.msg import Odometry
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import NDArray
 from sensor_msgs.msg import JointState, NavSatFix, NavSatStatus
 from std_msgs.msg import Header
 
@@ -120,24 +119,6 @@ def navsatfix_fields(stamp_ns: int, lat_rad: float, lon_rad: float, h_m: float,
             math.degrees(float(lon_rad)), float(h_m), *cov, kind]
 
 
-def odometry_msg(stamp_ns: int, frame_id: str, child_frame_id: str, p_l: ArrayLike,
-                 C_lf: ArrayLike, v_f: ArrayLike, omega_f: ArrayLike,
-                 pose_cov: ArrayLike | None = None,
-                 twist_cov: ArrayLike | None = None) -> Odometry:
-    """An ``Odometry`` message object of one state (:func:`odometry_fields`).
-
-    ``C_lf``, shape (3, 3), is FLU body to L; the other arguments as there.
-    """
-    codec = odometry_codec(frame_id, child_frame_id)
-    q = frames.dcm_to_quat(np.asarray(C_lf, dtype=float)).tolist()
-    values = odometry_fields(
-        stamp_ns, np.asarray(p_l, dtype=float).tolist(), q, np.asarray(v_f, dtype=float).tolist(),
-        np.asarray(omega_f, dtype=float).tolist(),
-        None if pose_cov is None else np.asarray(pose_cov, dtype=float).ravel().tolist(),
-        None if twist_cov is None else np.asarray(twist_cov, dtype=float).ravel().tolist())
-    return codec.deserialize(codec.encode(values))
-
-
 def odometry_values(msg: Odometry) -> tuple[int, FloatArray, FloatArray, FloatArray, FloatArray]:
     """``(stamp_ns, p_l (3,), C_lf (3, 3), v_f (3,), omega_f (3,))`` of an ``Odometry``."""
     o = msg.pose.pose.orientation
@@ -159,15 +140,6 @@ def ned_from_odometry(msg: Odometry, local: LocalEnu
     stamp, p_l, C_lf, v_f, _ = odometry_values(msg)
     C_nb, lat, lon, h = local.ned_from_odometry_pose(p_l, C_lf)
     return stamp, C_nb, velocity_ned(C_nb, v_f), float(lat), float(lon), float(h)
-
-
-def navsatfix_msg(stamp_ns: int, frame_id: str, lat_rad: float, lon_rad: float,
-                  h_m: float, cov_enu: ArrayLike | None = None) -> NavSatFix:
-    """A ``NavSatFix`` message object of a WGS-84 position (:func:`navsatfix_fields`)."""
-    codec = navsatfix_codec(frame_id)
-    cov = None if cov_enu is None else np.asarray(cov_enu, dtype=float).ravel().tolist()
-    return codec.deserialize(codec.encode(navsatfix_fields(stamp_ns, lat_rad, lon_rad, h_m,
-                                                           cov)))
 
 
 def navsatfix_values(msg: NavSatFix) -> tuple[int, float, float, float]:

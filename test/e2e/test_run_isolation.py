@@ -161,6 +161,58 @@ def test_two_concurrent_runs_each_equal_their_own_rins_sim(tmp_path):
             lis.close()
 
 
+class _Graph:
+    """A node's discovery cache as ``foreign_publishers`` reads it."""
+
+    def __init__(self, names):
+        self.names = names
+
+    def get_publishers_info_by_topic(self, topic):
+        from types import SimpleNamespace
+
+        return [SimpleNamespace(node_namespace=ns, node_name=n)
+                for ns, n in self.names.get(topic, [])]
+
+
+def _bare_pipeline():
+    from types import SimpleNamespace
+
+    from rins_nav.live.pipeline import Pipeline
+
+    p = Pipeline.__new__(Pipeline)  # only the check's state
+    p.state = {"rins": SimpleNamespace(ns="/rins")}
+    p.sim_time = False
+    p.domain = SimpleNamespace(domain_id=7)
+    p._last_foreign_check = 0.0
+    p._foreign_seen = None
+    return p
+
+
+def test_the_foreign_check_waits_for_a_node_name_then_names_what_it_knows(monkeypatch):
+    """An endpoint discovered before its node's name: no refusal within the wait (so that
+    it can name the node), then a refusal all the same; a named one is refused at once."""
+    from rins_nav.live import pipeline as pl
+    from rins_sim.ros.node import UNKNOWN_NODE
+
+    own = ("/rins", "imu")
+    unknown = ("_NODE_NAMESPACE_UNKNOWN_", "_NODE_NAME_UNKNOWN_")
+    p = _bare_pipeline()
+    assert p._check_foreign(_Graph({"/rins/imu/data": [own]}), now=True)
+    graph = _Graph({"/rins/imu/data": [own, unknown]})
+    assert not p._check_foreign(graph, now=True)
+    assert not p._check_foreign(graph)  # looked at again on the next spin, still waiting
+    monkeypatch.setattr(pl, "FOREIGN_NAME_WAIT_S", 0.0)
+    with pytest.raises(pl.ForeignPublisher) as e:
+        p._check_foreign(graph)
+    assert f"/rins/imu/data has 2 publishers (/rins/imu, {UNKNOWN_NODE})" in str(e.value)
+    assert "domain 7" in str(e.value)
+    monkeypatch.setattr(pl, "FOREIGN_NAME_WAIT_S", 60.0)
+    p = _bare_pipeline()
+    with pytest.raises(pl.ForeignPublisher, match="/other/talker"):
+        p._check_foreign(_Graph({"/rins/truth": [("/rins", "imu"), ("/other", "talker")]}),
+                         now=True)
+
+
 def test_a_foreign_publisher_on_a_stack_topic_stops_the_run(ros_node, tmp_path):
     """A process of the same domain publishing on ``/rins/imu/data``: the run stops before
     the clock starts, exit 1, one line naming the topic and the publishers."""

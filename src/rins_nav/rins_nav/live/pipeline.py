@@ -83,6 +83,8 @@ DEFAULT_PARAMS = "config/default.yaml"
 DOMAIN_ENV = "ROS_DOMAIN_ID"
 FOREIGN_CHECK_PERIOD_S = 1.0
 """Wall-clock period of the foreign-publisher check [s]."""
+FOREIGN_NAME_WAIT_S = 5.0
+"""Bound on the wait for a foreign publisher's node name, discovered after its endpoint [s]."""
 
 START_TIMEOUT_S = 90.0
 """Bound on the start-up of every child (configuration, discovery, matching) [s]."""
@@ -423,6 +425,7 @@ class Pipeline:
         self._last_status = 0.0
         self.t_start = time.monotonic()
         self._last_foreign_check = 0.0
+        self._foreign_seen: float | None = None
         self.foreign: str | None = None
 
     # -- processes -----------------------------------------------------------------------
@@ -624,8 +627,7 @@ class Pipeline:
                     raise ChildFailed(c)
             self._check_foreign(self._watcher)
             if self.sim_time and self.clock is None:
-                if self._sims_ready():
-                    self._check_foreign(self._watcher, now=True)
+                if self._sims_ready() and self._check_foreign(self._watcher, now=True):
                     self.start_clock()
                 elif time.monotonic() > deadline:
                     raise StartTimeout(self._startup_report())
@@ -644,8 +646,17 @@ class Pipeline:
             topics["/clock"] = 1
         return topics
 
-    def _check_foreign(self, node: Any, now: bool = False) -> None:
+    def _check_foreign(self, node: Any, now: bool = False) -> bool:
         """Stop the run if a stack topic has a publisher that is not the run's own.
+
+        A publisher's endpoint can be discovered before its node's name; while a name is
+        unknown the refusal waits (at most :data:`FOREIGN_NAME_WAIT_S`) so that it can name
+        the node.
+
+        Returns
+        -------
+        bool
+            True if no stack topic has more publishers than the run's own.
 
         Raises
         ------
@@ -653,22 +664,30 @@ class Pipeline:
         """
         t = time.monotonic()
         if not now and t - self._last_foreign_check < FOREIGN_CHECK_PERIOD_S:
-            return
+            return self._foreign_seen is None
         self._last_foreign_check = t
-        from rins_sim.ros.node import foreign_publishers
+        from rins_sim.ros.node import UNKNOWN_NODE, foreign_publishers
 
-        found = []
+        found, unnamed = [], False
         for topic, expected in self.stack_topics().items():
             names = foreign_publishers(node, topic, expected)
             if names:
+                unnamed |= UNKNOWN_NODE in names
                 found.append(f"{topic} has {len(names)} publishers ({', '.join(names)}), "
                              f"{expected} expected")
-        if found:
-            raise ForeignPublisher(
-                f"another process in ROS domain {self.domain.domain_id} publishes on this "
-                f"run's topics, and its samples would be mixed in: " + "; ".join(found)
-                + " (run each pipeline in its own domain: omit --domain-id and "
-                f"${DOMAIN_ENV})")
+        if not found:
+            self._foreign_seen = None
+            return True
+        if self._foreign_seen is None:
+            self._foreign_seen = t
+        if unnamed and t - self._foreign_seen < FOREIGN_NAME_WAIT_S:
+            self._last_foreign_check = 0.0  # look again at the next spin
+            return False
+        raise ForeignPublisher(
+            f"another process in ROS domain {self.domain.domain_id} publishes on this "
+            f"run's topics, and its samples would be mixed in: " + "; ".join(found)
+            + " (run each pipeline in its own domain: omit --domain-id and "
+            f"${DOMAIN_ENV})")
 
     def _wait_delivered(self, executor: Any) -> None:
         """Wait (bounded) until every publisher reports all its messages acknowledged.

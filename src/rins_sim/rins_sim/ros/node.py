@@ -391,17 +391,23 @@ def watch_parent(environ: Mapping[str, str] | None = None) -> int | None:
     return parent
 
 
+UNKNOWN_NODE = "(a node not yet named)"
+"""How :func:`foreign_publishers` names a publisher whose node is not discovered yet."""
+
+
 def foreign_publishers(node: Any, topic: str, expected: int = 1) -> list[str]:
     """Publishers on ``topic`` beyond the ``expected`` ones, by node name (empty if none).
 
     A stack's input topics have one publisher each; more means that another pipeline (or
     any other process) in the same ROS domain publishes there and would mix its samples in.
-    The graph is the node's discovery cache, so a publisher is seen once discovered.
+    The graph is the node's discovery cache, so a publisher is seen once discovered; its
+    node's name can come later than its endpoint, and until then it is :data:`UNKNOWN_NODE`.
     """
     infos = node.get_publishers_info_by_topic(topic)
     if len(infos) <= expected:
         return []
-    return [f"{i.node_namespace.rstrip('/')}/{i.node_name}" for i in infos]
+    return [UNKNOWN_NODE if i.node_name == "_NODE_NAME_UNKNOWN_"
+            else f"{i.node_namespace.rstrip('/')}/{i.node_name}" for i in infos]
 
 
 def spin(executor: Any, context: Any, stop: StopFlag | None = None) -> None:

@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
-from rins_sim.world import earth
+from rins_sim.world import earth, imu_model
 from rins_sim.world.body_motion import StationaryBody, StraightAndTurn
 from rins_sim.world.earth import EarthModel
 from rins_sim.world.imu_model import (
@@ -20,8 +22,10 @@ from rins_sim.world.imu_model import (
     scale_factor_matrix,
 )
 from rins_sim.world.scenario import load_scenario
+from rins_sim.world.simulate import World
 from rins_sim.world.turntable import make_turntable
 
+REPO = Path(__file__).resolve().parents[2]
 D2R = np.pi / 180.0
 W = earth.WGS84_OMEGA_IE_RPS
 LAT, LON = 35.7 * D2R, 51.4 * D2R
@@ -112,6 +116,75 @@ def test_increments_exact_across_rate_steps(table):
     wm0, _ = _paper_truth(earth_rotation=False, **table).mean(a, b)
     dth = np.diff(truth.table.angles(np.concatenate([[0.0], b]))[:, 0])
     np.testing.assert_allclose(wm0[:, 0], dth / dt, rtol=0, atol=1e-12)
+
+
+def _gl_reference(truth, a, b, nodes=12):
+    """Means over ``[a, b]`` by a 12-point rule on ``truth.at`` (no breakpoint inside)."""
+    x, wt = np.polynomial.legendre.leggauss(nodes)
+    half, mid = 0.5 * (b - a), 0.5 * (a + b)
+    acc_w, acc_f = 0.0, 0.0
+    for xj, wj in zip(x, wt, strict=True):
+        w, f = truth.at(mid + half * xj)
+        acc_w, acc_f = acc_w + wj * w, acc_f + wj * f
+    return 0.5 * acc_w, 0.5 * acc_f
+
+
+def test_three_point_rule_bound_against_theory():
+    """Beyond its limit the 3-point error follows ``c_3 (omega h)^6``, inside it vanishes."""
+    from math import factorial
+
+    c3 = factorial(3) ** 4 / (7 * factorial(6) ** 3)
+    assert c3 * imu_model.GL3_MAX_PHASE ** 6 < 1e-16
+    g = earth.normal_gravity_mps2(LAT, 0.0)
+    for phase, fits in ((0.3, False), (0.02, True)):
+        truth = _paper_truth(earth_rotation=False, rate_dps=np.rad2deg(phase / 0.005))
+        assert (truth.nodes_for(0.005) == imu_model.GL_NODES_FEW) is fits
+        truth.bandwidth_rps = 1e-9  # the 3-point rule whatever the motion
+        k = np.arange(1, 2001)
+        a, b = (k - 1) * 0.005, k * 0.005
+        _, fm = truth.mean(a, b)
+        mid, hw = 0.5 * (a + b) * phase / 0.005, 0.5 * phase
+        exact_s = -g * np.sin(mid) * np.sin(hw) / hw  # f_y: -g sin(theta), its mean
+        err = np.max(np.abs(fm[:, 1] - exact_s)) / g
+        if fits:  # the rounding of the phase (up to 40 rad here) is 4e-15
+            assert err < 1e-14
+        else:
+            assert 0.1 * c3 * phase**6 < err <= c3 * phase**6
+
+
+@pytest.mark.parametrize("files", [["marine.yaml", "presets/fog_navigation_grade.yaml"],
+                                   ["default.yaml"], ["paper/gyro_bias_rins.yaml"]])
+def test_few_points_where_chosen_are_as_exact_as_five(files):
+    """The ship, the default and a paper case choose 3 points at 200 Hz; against a 12-point
+    reference they err no more than 5 points do (both at rounding)."""
+    cfg = REPO / "config"
+    sc = load_scenario([cfg / f for f in files])
+    truth = World.from_scenario(sc).sensor
+    h = 1.0 / sc.imu.rate_hz
+    assert truth.nodes_for(h) == imu_model.GL_NODES_FEW
+    k = np.concatenate([np.arange(1, 4001), np.arange(4_000_001, 4_004_001)])
+    a, b = (k - 1) * h, k * h
+    inside = np.ones(a.shape, dtype=bool)  # intervals with no breakpoint inside
+    for bp in truth.table.breakpoints(0.0, b[-1] + h):
+        inside &= ~((a < bp) & (bp < b))
+    a, b = a[inside], b[inside]
+    ref_w, ref_f = _gl_reference(truth, a, b)
+    few_w, few_f = truth.mean(a, b)
+    truth.bandwidth_rps = None  # the general rule
+    five_w, five_f = truth.mean(a, b)
+    for few, five, ref in ((few_w, five_w, ref_w), (few_f, five_f, ref_f)):
+        scale = np.max(np.abs(ref))
+        assert np.max(np.abs(few - ref)) <= 4.0 * np.max(np.abs(five - ref)) + 1e-15 * scale
+        assert np.max(np.abs(few - ref)) < 1e-12 * scale
+
+
+def test_unknown_or_fast_motion_keeps_five_points():
+    cfg = REPO / "config"
+    truth = World.from_scenario(load_scenario(cfg / "file_trajectory.yaml")).sensor
+    assert truth.bandwidth_rps is None and truth.nodes_for(0.005) == imu_model.GL_NODES
+    fast = _paper_truth(rate_dps=3600.0)
+    assert fast.nodes_for(0.005) == imu_model.GL_NODES
+    assert fast.nodes_for(0.0001) == imu_model.GL_NODES_FEW
 
 
 def test_matrices_follow_eq7_eq8_index_convention():

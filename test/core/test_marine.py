@@ -12,6 +12,7 @@ from rins_sim.world import earth
 from rins_sim.world.body_motion import MarineBody, StraightAndTurn, body_from_config
 from rins_sim.world.earth import EarthModel
 from rins_sim.world.frames import skew
+from rins_sim.world.imu_model import GL_NODES, SensorTruth
 from rins_sim.world.scenario import load_scenario
 from rins_sim.world.simulate import ImuStream
 
@@ -101,21 +102,26 @@ def test_error_free_ship_navigates_to_rounding_through_the_sea_state():
     assert np.max(np.abs(e.position_m)) < 2e-3
 
 
-def test_ship_run_keeps_its_recorded_digits():
+def test_ship_run_keeps_its_recorded_digits(monkeypatch):
     """The 16-position ship with the FOG preset: the digits recorded before the truth was compiled.
 
-    The values were printed by the numpy-only generator and navigator (with ``repr``); the
-    compiled sensor truth, the two threads and the navigator's reuse of ``C_bs`` must leave
-    every bit.
+    The values were printed by the numpy-only generator and navigator (with ``repr``), with
+    the 5-point rule of the sensor truth; the compiled sensor truth, the two threads and the
+    navigator's reuse of ``C_bs`` must leave every bit. The 3-point rule the ship now takes
+    (exact to rounding, ``test_imu_model.py``) moves them by rounding only.
     """
     cfg = Path(__file__).resolve().parents[2] / "config"
     sc = load_scenario([cfg / "marine.yaml", cfg / "presets" / "fog_navigation_grade.yaml"],
                        ["shared.duration_s=400.0"])
+    att = [-5.461130770007946e-05, -1.2713808207763162e-06, -3.8497865771789134e-05]
+    pos = [29.794226064797126, -9.7639157613488, 1.964386723728472e-15]
+    few = run_offline(sc, open_loop=False)
+    np.testing.assert_allclose(few.errors.attitude_rad[-1], att, rtol=1e-9)
+    np.testing.assert_allclose(few.errors.position_m[-1][:2], pos[:2], rtol=1e-9)
+    monkeypatch.setattr(SensorTruth, "nodes_for", lambda self, interval_s: GL_NODES)
     res = run_offline(sc, open_loop=False)
-    assert res.errors.attitude_rad[-1].tolist() == [
-        -5.461130770007946e-05, -1.2713808207763162e-06, -3.8497865771789134e-05]
-    assert res.errors.position_m[-1].tolist() == [
-        29.794226064797126, -9.7639157613488, 1.964386723728472e-15]
+    assert res.errors.attitude_rad[-1].tolist() == att
+    assert res.errors.position_m[-1].tolist() == pos
     stream = ImuStream(sc)
     last = stream.next(stream.n_total).omega_true_s[-1]
     assert last.tolist() == [0.05505934740646858, -0.01954706638376327, 0.006875181970240873]

@@ -70,6 +70,10 @@ GRID_STEP_S = 1.0
 _GL8_X, _GL8_W = np.polynomial.legendre.leggauss(8)
 
 
+SEA_HARMONICS = 4
+"""Harmonics of a sea-state period counted in :meth:`MarineBody.bandwidth_rps`."""
+
+
 @dataclass(frozen=True)
 class BodyState:
     """Body truth at a set of times.
@@ -111,6 +115,16 @@ class BodyMotion:
     def breakpoints(self, t_a: float, t_b: float) -> FloatArray:
         """Times strictly inside ``(t_a, t_b)`` where the motion's rates may step, sorted."""
         return np.empty(0)
+
+    def bandwidth_rps(self) -> float | None:
+        """Angular frequency bounding the spectrum of the rates and specific force [rad/s].
+
+        Between breakpoints, ``omega_ib_b`` and ``f_b`` hold no component above it that is
+        not negligible at float64 rounding; None when the motion cannot say (then the
+        sensor truth keeps its most accurate rule, see
+        :meth:`rins_sim.world.imu_model.SensorTruth.nodes_for`).
+        """
+        return None
 
     def kernel_args(self, t_max_s: float) -> tuple[int, FloatArray, FloatArray, FloatArray,
                                                     FloatArray] | None:
@@ -174,6 +188,10 @@ class StationaryBody(BodyMotion):
         """``omega_ib_b = C_bn omega_ie_n`` and ``f_b = -C_bn g_n``, broadcast to (n, 3)."""
         n = np.atleast_1d(np.asarray(t_s, dtype=float)).shape[0]
         return (np.broadcast_to(self._omega_ib_b, (n, 3)), np.broadcast_to(self._f_b, (n, 3)))
+
+    def bandwidth_rps(self) -> float:
+        """0: the rates and specific force are constant [rad/s]."""
+        return 0.0
 
     def kernel_args(self, t_max_s: float) -> tuple[int, FloatArray, FloatArray, FloatArray,
                                                     FloatArray]:
@@ -437,6 +455,10 @@ class StraightAndTurn(BodyMotion):
         times = np.concatenate([cycles * self._period, cycles * self._period + self.straight_s])
         return np.unique(times[(times > t_a) & (times < t_b)])
 
+    def bandwidth_rps(self) -> float:
+        """The turn rate: the body frame turns at it (transport rates are far slower) [rad/s]."""
+        return abs(self._yaw_rate)
+
 
 @dataclass(eq=False)
 class MarineBody(StraightAndTurn):
@@ -463,6 +485,16 @@ class MarineBody(StraightAndTurn):
     yaw_period_s: float = 12.0
     heave_amp_m: float = 0.0
     heave_period_s: float = 8.0
+
+    def bandwidth_rps(self) -> float:
+        """The turn rate plus :data:`SEA_HARMONICS` times the fastest sea-state frequency.
+
+        The oscillating angles enter the rates through their sines and cosines, whose
+        harmonics fall off as Bessel functions of the amplitude (at most 45 deg).
+        """
+        periods = (self.roll_period_s, self.pitch_period_s, self.yaw_period_s,
+                   self.heave_period_s)
+        return abs(self._yaw_rate) + SEA_HARMONICS * 2.0 * np.pi / min(periods)
 
     @staticmethod
     def _osc(amp: float, period: float, t: FloatArray

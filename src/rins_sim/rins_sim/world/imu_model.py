@@ -97,8 +97,18 @@ OUTPUTS: tuple[str, ...] = ("increment", "rate")
 """IMU output kinds."""
 
 GL_NODES = 5
-"""Gauss-Legendre points per smooth piece of a sampling interval."""
-_GL_X, _GL_W = np.polynomial.legendre.leggauss(GL_NODES)
+"""Gauss-Legendre points per smooth piece of a sampling interval (the general rule)."""
+GL_NODES_FEW = 3
+"""Gauss-Legendre points where the motion is slow against the interval (``GL3_MAX_PHASE``)."""
+GL3_MAX_PHASE = 0.024
+"""Largest ``omega h`` [rad] for which :data:`GL_NODES_FEW` points are exact to rounding.
+
+The ``n``-point rule's error on the mean of a component at angular frequency ``omega`` over
+an interval ``h`` is at most ``c_n (omega h)^(2 n)`` of its amplitude, with
+``c_n = (n!)^4 / ((2n + 1) ((2n)!)^3)``; ``c_3 = 5.0e-7``, so ``omega h <= 0.024`` keeps it
+under 1e-16, below float64 rounding (test: ``test_imu_model.py``).
+"""
+_GL_RULES = {n: np.polynomial.legendre.leggauss(n) for n in (GL_NODES_FEW, GL_NODES)}
 
 _BLOCK = 1 << 16
 """Samples generated per internal block (memory bound; results do not depend on it)."""
@@ -660,6 +670,19 @@ class SensorTruth:
         self.table = table
         self._table_args = table.kernel_args() if table.n_axes <= 2 else None
         self.threads = 2 if (os.cpu_count() or 1) >= 2 else 1
+        bw = body.bandwidth_rps()
+        self.bandwidth_rps = None if bw is None else bw + table.max_rate_rps()
+
+    def nodes_for(self, interval_s: float) -> int:
+        """Gauss-Legendre points per piece for intervals up to ``interval_s`` [s] long.
+
+        :data:`GL_NODES_FEW` where ``bandwidth_rps * interval_s <= GL3_MAX_PHASE`` (exact to
+        rounding, about 40 % less work), otherwise :data:`GL_NODES`; the choice depends on
+        the longest interval only, so a run cut into chunks makes the same one.
+        """
+        if self.bandwidth_rps is not None and self.bandwidth_rps * interval_s <= GL3_MAX_PHASE:
+            return GL_NODES_FEW
+        return GL_NODES
 
     def _compiled(self, t: FloatArray) -> tuple[FloatArray, FloatArray] | None:
         """``omega_is_s``, ``f_s`` (n, 3) at ``t`` by the compiled kernel, or None."""
@@ -715,17 +738,19 @@ class SensorTruth:
         m = a.shape[0]
         half = 0.5 * (b - a)
         mid = a + half
-        tn = (mid[None, :] + half[None, :] * _GL_X[:, None]).ravel()  # node-major
+        nodes = self.nodes_for(2.0 * float(np.max(half))) if m else GL_NODES
+        gl_x, gl_w = _GL_RULES[nodes]
+        tn = (mid[None, :] + half[None, :] * gl_x[:, None]).ravel()  # node-major
         fast = self._compiled(tn)
         if fast is not None:
-            return _gl_mean_nodes(fast[0], fast[1], m, _GL_W)
+            return _gl_mean_nodes(fast[0], fast[1], m, gl_w)
         w, f = self._components(tn)
         out = []
         for comp in (*w, *f):
-            c = np.broadcast_to(comp, tn.shape).reshape(GL_NODES, m)
-            acc = _GL_W[0] * c[0]
-            for j in range(1, GL_NODES):
-                acc = acc + _GL_W[j] * c[j]
+            c = np.broadcast_to(comp, tn.shape).reshape(nodes, m)
+            acc = gl_w[0] * c[0]
+            for j in range(1, nodes):
+                acc = acc + gl_w[j] * c[j]
             out.append(0.5 * acc)
         return np.stack(out[:3], axis=1), np.stack(out[3:], axis=1)
 

@@ -476,6 +476,20 @@ class TurntableMotion:
             w = [wo[:, 0], wo[:, 1], wo[:, 2]]
         return out, tuple(w)  # type: ignore[return-value]
 
+    def max_rate_rps(self) -> float:
+        """Largest sum over the axes of the rate magnitudes, over the profile [rad/s].
+
+        The sensor frame turns at most this fast against the body (the frequency the table
+        adds to the sensor-frame signals).
+        """
+        rate = np.abs(self.seg_rate_rps)
+        if self.seg_accel_rps2 is not None and self.seg_start_s.shape[0] > 0:
+            ends = np.append(self.seg_start_s[1:], self.period_s) - self.seg_start_s
+            ends = np.where(np.isfinite(ends), ends, 0.0)
+            rate = np.maximum(rate, np.abs(self.seg_rate_rps
+                                           + self.seg_accel_rps2 * ends[:, None]))
+        return float(np.max(np.sum(rate, axis=1))) if rate.size else 0.0
+
     def kernel_args(self) -> tuple[NDArray[np.int64], FloatArray, FloatArray, FloatArray,
                                    FloatArray, FloatArray, FloatArray]:
         """Arguments of the compiled sensor truth (:mod:`rins_sim.world.imu_model`).

@@ -6,6 +6,7 @@ takes well under a minute; every engine must give the same bits.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import signal
@@ -223,12 +224,25 @@ def test_resume_after_sigint_computes_only_the_missing_runs(tmp_path):
             if (path / "done" / ".zarray").exists() and store.done_runs(path).sum() >= 3:
                 break
             time.sleep(0.05)  # polling the store, with a deadline
+        # the worker processes held still while the interrupt is sent: no run can finish
+        # between the store's count and the signal
+        held = []
+        for c in children:
+            try:
+                c.suspend()
+                held.append(c)
+            except psutil.NoSuchProcess:
+                pass
+        seen = f"{int(store.done_runs(path).sum())} runs done, exit status {proc.poll()}"
         proc.send_signal(signal.SIGINT)
-        _, err = proc.communicate(timeout=DEADLINE_S)
+        for c in held:
+            with contextlib.suppress(psutil.NoSuchProcess):
+                c.resume()
+        out_text, err = proc.communicate(timeout=DEADLINE_S)
     finally:
         if proc.poll() is None:
             proc.kill()
-    assert proc.returncode == 130, err
+    assert proc.returncode == 130, f"at the interrupt: {seen}\n{out_text}\n{err}"
     assert "interrupted" in err
     assert children  # the local cluster's processes: none outlives the command
     _, alive = psutil.wait_procs(children, timeout=20)

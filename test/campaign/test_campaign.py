@@ -204,6 +204,15 @@ def _alive(p: psutil.Process) -> bool:
         return False
 
 
+def _default_sigint() -> None:
+    """In the child, before exec: SIGINT to its default action.
+
+    A suite started as a background job of a non-interactive shell (as CI may start it)
+    inherits SIGINT ignored, and a Python started so never raises KeyboardInterrupt.
+    """
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def test_resume_after_sigint_computes_only_the_missing_runs(tmp_path):
     runs = 40
     out = tmp_path / "camp"
@@ -212,7 +221,8 @@ def test_resume_after_sigint_computes_only_the_missing_runs(tmp_path):
     # 600 s runs (about half a second each): after the third one there is work left for
     # the interrupt to land, however fast the runs have become
     cmd = [c if c != "20" else "600" for c in cmd]
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=_default_sigint)
     path = out / store.STORE_NAME
     deadline = time.monotonic() + DEADLINE_S
     children: list[psutil.Process] = []

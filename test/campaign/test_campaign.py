@@ -141,6 +141,24 @@ def test_one_and_two_local_workers_give_the_same_bits(reference, tmp_path):
         assert json.loads((out / "campaign.json").read_text())["workers"] == k
 
 
+def test_local_workers_keep_the_adaptive_malloc_thresholds(monkeypatch):
+    """The local cluster's workers get the engine's environment, not Dask's default
+    ``MALLOC_TRIM_THRESHOLD_`` (which made every run 70 % slower)."""
+    from distributed import Client
+
+    from rins_nav.campaign import engine
+
+    monkeypatch.delenv("MALLOC_TRIM_THRESHOLD_", raising=False)
+    cluster = engine._local_cluster(1)
+    try:
+        with Client(cluster) as client:
+            env = client.run(lambda: {k: os.environ.get(k) for k in
+                                      ("MALLOC_TRIM_THRESHOLD_", "OMP_NUM_THREADS")})
+    finally:
+        cluster.close()
+    assert list(env.values()) == [{"MALLOC_TRIM_THRESHOLD_": None, "OMP_NUM_THREADS": "1"}]
+
+
 def _env() -> dict[str, str]:
     env = dict(os.environ)
     env.setdefault("DASK_DISTRIBUTED__WORKER__DAEMON", "True")

@@ -133,12 +133,22 @@ def batches(runs: Sequence[int], workers: int, size: int | None = None) -> list[
     return [runs[i:i + size] for i in range(0, len(runs), size)]
 
 
+WORKER_ENVIRON = {"OMP_NUM_THREADS": 1, "MKL_NUM_THREADS": 1, "OPENBLAS_NUM_THREADS": 1}
+"""Environment of the local cluster's worker processes (Dask's ``pre-spawn-environ``).
+
+Dask's default also sets ``MALLOC_TRIM_THRESHOLD_=65536``; an explicit trim threshold turns
+off glibc's adaptive mmap threshold, so every large array of a run is mapped and faulted in
+afresh, and a campaign run took 0.18 s instead of 0.10 s (``bench_campaign.py``).
+"""
+
+
 def _local_cluster(workers: int) -> Any:
     import dask
     from distributed import LocalCluster
 
     dask.config.set({"distributed.worker.daemon": True,
-                     "distributed.scheduler.work-stealing": True})
+                     "distributed.scheduler.work-stealing": True,
+                     "distributed.nanny.pre-spawn-environ": dict(WORKER_ENVIRON)})
     return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                         host="127.0.0.1", dashboard_address=None, silence_logs=50,
                         scheduler_port=0)

@@ -663,6 +663,9 @@ class SensorTruth:
         1, or 2 to evaluate large batches of the compiled path in two halves at once (a
         helper thread; every value is computed alone, so the bits do not change). 2 on a
         machine with two cores or more.
+    bandwidth_rps : float or None
+        The body's bandwidth plus the table's largest rate [rad/s] (None: the body states
+        none); it sets the Gauss-Legendre rule (:meth:`nodes_for`).
     """
 
     def __init__(self, body: BodyMotion, table: TurntableMotion) -> None:

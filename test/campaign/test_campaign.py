@@ -143,7 +143,8 @@ def test_one_and_two_local_workers_give_the_same_bits(reference, tmp_path):
 
 def test_local_workers_keep_the_adaptive_malloc_thresholds(monkeypatch):
     """The local cluster's workers get the engine's environment, not Dask's default
-    ``MALLOC_TRIM_THRESHOLD_`` (which made every run 70 % slower)."""
+    ``MALLOC_TRIM_THRESHOLD_`` (which made every run 70 % slower), and run without the
+    statistical profiler (18 % slower)."""
     from distributed import Client
 
     from rins_nav.campaign import engine
@@ -154,9 +155,12 @@ def test_local_workers_keep_the_adaptive_malloc_thresholds(monkeypatch):
         with Client(cluster) as client:
             env = client.run(lambda: {k: os.environ.get(k) for k in
                                       ("MALLOC_TRIM_THRESHOLD_", "OMP_NUM_THREADS")})
+            prof = client.run(lambda dask_worker: sorted(
+                k for k in dask_worker.periodic_callbacks if k.startswith("profile")))
     finally:
         cluster.close()
     assert list(env.values()) == [{"MALLOC_TRIM_THRESHOLD_": None, "OMP_NUM_THREADS": "1"}]
+    assert list(prof.values()) == [[]]
 
 
 def _env() -> dict[str, str]:

@@ -141,14 +141,24 @@ off glibc's adaptive mmap threshold, so every large array of a run is mapped and
 afresh, and a campaign run took 0.18 s instead of 0.10 s (``bench_campaign.py``).
 """
 
+WORKER_CONFIG = {"distributed.worker.daemon": True,
+                 "distributed.scheduler.work-stealing": True,
+                 "distributed.worker.profile.enabled": False,
+                 "distributed.nanny.pre-spawn-environ": WORKER_ENVIRON}
+"""Dask configuration of the local cluster.
+
+The workers' statistical profiler is off: every 10 ms it walks the stack of the thread that
+runs a task, which held the GIL often enough to make a run 18 % slower in a worker (0.126 s
+against 0.107 s with it off, one worker, the campaign scenario).
+"""
+
 
 def _local_cluster(workers: int) -> Any:
     import dask
     from distributed import LocalCluster
 
-    dask.config.set({"distributed.worker.daemon": True,
-                     "distributed.scheduler.work-stealing": True,
-                     "distributed.nanny.pre-spawn-environ": dict(WORKER_ENVIRON)})
+    dask.config.set({k: dict(v) if isinstance(v, dict) else v
+                     for k, v in WORKER_CONFIG.items()})
     return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                         host="127.0.0.1", dashboard_address=None, silence_logs=50,
                         scheduler_port=0)

@@ -801,10 +801,11 @@ class SensorTruth:
 
 @numba.njit(cache=True, nogil=True)
 def _measure(w_true: FloatArray, f_true: FloatArray, bias: FloatArray, K: FloatArray,
-             z: FloatArray, white: FloatArray, phi: FloatArray, q: FloatArray,
-             state: FloatArray, noise_on: bool, zr: FloatArray, rrw: FloatArray,
-             rrw_state: FloatArray, rrw_on: bool) -> tuple[FloatArray, FloatArray]:
-    """Measured samples, row by row (compiled; ``state`` is updated in place).
+             rng: np.random.Generator, white: FloatArray, phi: FloatArray, q: FloatArray,
+             state: FloatArray, noise_on: bool, rrw_rng: np.random.Generator,
+             rrw: FloatArray, rrw_state: FloatArray,
+             rrw_on: bool) -> tuple[FloatArray, FloatArray]:
+    """Measured samples, row by row (compiled; ``state`` and the generators advance).
 
     Channel ``c`` (0-2 gyro x, y, z; 3-5 accelerometer x, y, z) of row ``k``::
 
@@ -812,12 +813,23 @@ def _measure(w_true: FloatArray, f_true: FloatArray, bias: FloatArray, K: FloatA
         b_c = phi_c b_c + q_c z[k, 6 + c]          (before use)
         x = x + r_c,  r_c = r_c + rrw_c zr[k, c]    (before use; rate random walk)
 
-    ``K`` is (6, 3): rows 0-2 the gyro ``S + M``, rows 3-5 the accelerometer one.
+    ``K`` is (6, 3): rows 0-2 the gyro ``S + M``, rows 3-5 the accelerometer one. ``z`` and
+    ``zr`` are the standard normals of ``rng`` and ``rrw_rng``, 12 and 6 a row, drawn row
+    by row in the order of ``rng.standard_normal((n, 12))`` (the same numbers: numba's
+    generator methods are NumPy's algorithms), without holding them in memory.
     """  # pragma: no cover - compiled
     n = w_true.shape[0]
     w = np.empty((n, 3))
     f = np.empty((n, 3))
+    z = np.zeros(12)
+    zr = np.zeros(6)
     for k in range(n):
+        if noise_on:
+            for c in range(12):
+                z[c] = rng.standard_normal()
+        if rrw_on:
+            for c in range(6):
+                zr[c] = rrw_rng.standard_normal()
         for c in range(6):
             if c < 3:
                 x = w_true[k, 0]
@@ -832,10 +844,10 @@ def _measure(w_true: FloatArray, f_true: FloatArray, bias: FloatArray, K: FloatA
             err = bias[c] + (K[c, 0] * x + K[c, 1] * y + K[c, 2] * zz)
             val = tv + err
             if noise_on:
-                state[c] = phi[c] * state[c] + q[c] * z[k, 6 + c]
-                val = val + white[c] * z[k, c] + state[c]
+                state[c] = phi[c] * state[c] + q[c] * z[6 + c]
+                val = val + white[c] * z[c] + state[c]
             if rrw_on:
-                rrw_state[c] = rrw_state[c] + rrw[c] * zr[k, c]
+                rrw_state[c] = rrw_state[c] + rrw[c] * zr[c]
                 val = val + rrw_state[c]
             if c < 3:
                 w[k, c] = val
@@ -980,11 +992,9 @@ class ImuSimulator:
                     w_true[sl], f_true[sl] = self.truth.at(tb[sl])
             if self._memo is not None:
                 self._memo[key] = (w_true, f_true)
-        z = self._rng.standard_normal((n, 12)) if self._noise_on else np.zeros((0, 12))
-        zr = self._rrw_rng.standard_normal((n, 6)) if self._rrw_on else np.zeros((0, 6))
-        w, f = _measure(w_true, f_true, self._bias6, self._K6, z, self._white, self._phi,
-                        self._q, self._gm_state, self._noise_on, zr, self._rrw,
-                        self._rrw_state, self._rrw_on)
+        w, f = _measure(w_true, f_true, self._bias6, self._K6, self._rng, self._white,
+                        self._phi, self._q, self._gm_state, self._noise_on, self._rrw_rng,
+                        self._rrw, self._rrw_state, self._rrw_on)
         return ImuSamples(k=k, t_s=self.epoch_s + tb, omega_is_s=w, f_s=f,
                           omega_true_s=w_true, f_true_s=f_true)
 

@@ -8,6 +8,7 @@ import pytest
 from rins_nav.core.mechanization import (
     Navigator,
     NavStates,
+    TableMemo,
     c_bs_from_encoder,
     interpolate_encoder,
     unwrap_encoder,
@@ -40,19 +41,21 @@ def make_navigator(sim: SimulationResult, *, rins: bool, earth_model: EarthModel
                      earth_model=earth_model, **kw)
 
 
-def navigate(sim: SimulationResult, *, rins: bool, chunks=None, **kw) -> NavStates:
-    """Navigate a simulation from its IMU samples and the encoder at the IMU stamps."""
+def navigate(sim: SimulationResult, *, rins: bool, chunks=None, angles=None,
+             **kw) -> NavStates:
+    """Navigate a simulation from its IMU samples and the encoder at the IMU stamps
+    (``angles``: other encoder angles at the IMU stamps, the first row at the start)."""
     nav = make_navigator(sim, rins=rins, **kw)
     t = sim.k * sim.dt_s
     enc = sim.encoder_imu
+    ang = enc.angles_rad if angles is None else angles
     n = sim.n
     edges = [0, n] if chunks is None else chunks
     parts = []
     for a, b in zip(edges[:-1], edges[1:], strict=True):
         if rins:
             parts.append(nav.update_rates(t[a:b], sim.omega_is_s[a:b], sim.f_s[a:b],
-                                          enc.angles_rad[1 + a:1 + b],
-                                          enc.rates_rps[1 + a:1 + b]))
+                                          ang[1 + a:1 + b], enc.rates_rps[1 + a:1 + b]))
         else:
             parts.append(nav.update_rates(t[a:b], sim.omega_is_s[a:b], sim.f_s[a:b]))
     return NavStates.concatenate(parts)
@@ -164,6 +167,31 @@ def test_chunk_invariance_bit_for_bit(rins):
     ragged = navigate(sim, rins=rins, chunks=cuts)
     assert_states_equal(whole, one_by_one)
     assert_states_equal(whole, ragged)
+
+
+def test_table_memo_reuses_only_the_same_table():
+    """A TableMemo entry is read back only for the same stamps, encoder readings and state
+    before the batch (then every bit is the same); anything else is computed again."""
+    sim = noisy_two_axis(2.0)
+    n = sim.n
+    whole = navigate(sim, rins=True)
+    memo = TableMemo()
+    for _ in range(2):  # stored, then read back
+        assert_states_equal(whole, navigate(sim, rins=True, table_memo=memo))
+    assert (memo.hits, memo.kept_samples) == (1, n)
+    cuts = [0, n // 3, n]  # other batches: other keys, computed and kept
+    assert_states_equal(whole, navigate(sim, rins=True, chunks=cuts, table_memo=memo))
+    assert memo.hits == 1
+    moved = sim.encoder_imu.angles_rad.copy()  # one angle one ulp off: not the same table
+    moved[n // 2, 0] = np.nextafter(moved[n // 2, 0], np.inf)
+    mem2 = TableMemo()
+    navigate(sim, rins=True, table_memo=mem2)
+    other = navigate(sim, rins=True, table_memo=mem2, angles=moved)
+    assert mem2.hits == 0
+    assert_states_equal(other, navigate(sim, rins=True, angles=moved))
+    full = TableMemo(max_samples=n - 1)  # no room: computed, not kept
+    assert_states_equal(whole, navigate(sim, rins=True, table_memo=full))
+    assert full.kept_samples == 0
 
 
 def test_increments_and_mean_rates_agree_and_snapshot_restores():

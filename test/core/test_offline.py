@@ -193,3 +193,32 @@ def test_shared_truth_memo_and_prefetch_leave_every_bit():
                 assert np.array_equal(getattr(getattr(ref, view), f),
                                       getattr(getattr(got, view), f)), (view, f)
     assert len(memo) == 3  # 600 samples in chunks of 250, computed once
+
+
+@pytest.mark.parametrize("over", [
+    ("turntable.scheme=two_axis",),
+    ("turntable.scheme=indexing", "turntable.rate_dps=90.0", "turntable.dwell_s=0.0123"),
+    ("nav.filter=ekf", "nav.fix_rate_hz=1.0", "nav.fix_sigma_m=1.0"),
+    ("imu.output=rate",),
+])
+def test_shared_table_memo_leaves_every_bit(over):
+    """Runs of one table sharing its part of the increments (TableMemo): every bit as
+    without it; the memo is read back by the later runs of mean samples (a stepped rate
+    and a filter's batches included), and never used for instantaneous ones."""
+    from rins_nav.core.mechanization import TableMemo
+
+    base = load_scenario(None, ["shared.duration_s=3.0", "imu.gyro_arw_dpsh=0.3",
+                                "imu.gyro_bias_sigma_dph=[5.0, 5.0, 5.0]", *over])
+    memo = TableMemo()
+    for i in range(3):
+        sc = base.with_overrides([f"imu.run={i}"])
+        ref = run_offline(sc, open_loop=False, threads=1, chunk=250)
+        got = run_offline(sc, open_loop=False, threads=1, chunk=250, table_memo=memo)
+        for f in ("attitude_rad", "velocity_mps", "position_m"):
+            assert np.array_equal(getattr(ref.errors, f), getattr(got.errors, f)), f
+        if ref.filter_cov is not None:
+            assert np.array_equal(ref.filter_cov, got.filter_cov)
+    if "imu.output=rate" in over:
+        assert memo.hits == 0 and memo.kept_samples == 0
+    else:
+        assert memo.hits > 0 and memo.kept_samples == base.n_imu_samples

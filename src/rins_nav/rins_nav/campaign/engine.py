@@ -29,6 +29,7 @@ import numpy as np
 from rins_nav.campaign import store
 from rins_nav.campaign.plan import CampaignPlan, Cell
 from rins_nav.core.kalman import nees
+from rins_nav.core.mechanization import TableMemo
 from rins_nav.core.offline import run_offline
 from rins_sim.errors import ConfigError
 from rins_sim.world.simulate import truth_key
@@ -44,18 +45,31 @@ CONNECT_TIMEOUT_S = 10.0
 TRUTH_MEMO_MAX_SAMPLES = 2_000_000
 """Longest run whose error-free samples a worker keeps for the next runs of its cell."""
 
-_TRUTH_MEMOS: dict[str, dict[tuple[int, int], tuple[np.ndarray, np.ndarray]]] = {}
-"""This process's error-free samples by :func:`rins_sim.world.simulate.truth_key` (the
-last one only: a task runs every cell of a run, then the next run)."""
+TABLE_MEMO_MAX_SAMPLES = 500_000
+"""Longest run whose table demodulation a worker keeps (168 bytes a sample, 84 MB)."""
+
+MEMO_CELLS = 8
+"""Cells whose memos a worker keeps (a task runs every cell of a run, then the next run)."""
+
+_CELL_MEMOS: dict[str, tuple[dict[tuple[int, int], tuple[np.ndarray, np.ndarray]],
+                             TableMemo]] = {}
+"""This process's memos by :func:`rins_sim.world.simulate.truth_key`."""
 
 
-def _truth_memo(sc: Any) -> dict[tuple[int, int], tuple[np.ndarray, np.ndarray]] | None:
-    if sc.n_imu_samples > TRUTH_MEMO_MAX_SAMPLES:
-        return None
+def _cell_memos(sc: Any) -> tuple[dict[tuple[int, int], tuple[np.ndarray, np.ndarray]] | None,
+                                  TableMemo | None]:
+    """The memos shared by the runs of a cell in this process: error-free samples, table.
+
+    Each is ``None`` for a run too long to keep.
+    """
+    n = sc.n_imu_samples
+    if n > TRUTH_MEMO_MAX_SAMPLES:
+        return None, None
     key = truth_key(sc)
-    if key not in _TRUTH_MEMOS and len(_TRUTH_MEMOS) >= 8:  # a few cells' worth at most
-        _TRUTH_MEMOS.pop(next(iter(_TRUTH_MEMOS)))
-    return _TRUTH_MEMOS.setdefault(key, {})
+    if key not in _CELL_MEMOS and len(_CELL_MEMOS) >= MEMO_CELLS:
+        _CELL_MEMOS.pop(next(iter(_CELL_MEMOS)))
+    truth, table = _CELL_MEMOS.setdefault(key, ({}, TableMemo(TABLE_MEMO_MAX_SAMPLES)))
+    return truth, (table if n <= TABLE_MEMO_MAX_SAMPLES else None)
 
 
 def run_errors(cell: Cell, run: int) -> np.ndarray:
@@ -63,10 +77,13 @@ def run_errors(cell: Cell, run: int) -> np.ndarray:
 
     The errors (rad, m/s, m) and ``nees_nav`` (:data:`rins_nav.campaign.plan.CHANNELS`).
     One thread per worker (``threads=1``: the workers have the cores); the cell's
-    error-free samples are computed by its first run in this process and reused.
+    error-free samples and its table's part of the increments are computed by its first run
+    in this process and reused (:func:`_cell_memos`; the same bits).
     """
     sc = cell.run_scenario(run)
-    res = run_offline(sc, open_loop=False, threads=1, truth_memo=_truth_memo(sc))
+    truth_memo, table_memo = _cell_memos(sc)
+    res = run_offline(sc, open_loop=False, threads=1, truth_memo=truth_memo,
+                      table_memo=table_memo)
     e = res.errors
     err = np.concatenate([e.attitude_rad, e.velocity_mps, e.position_m], axis=1)
     return np.concatenate([err, nees_nav(err, res.filter_cov, sc)[:, None]], axis=1)

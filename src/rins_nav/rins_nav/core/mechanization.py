@@ -145,7 +145,13 @@ MAX_AXES = 2
 # flags
 _F_CONING, _F_SCULLING, _F_AIDED, _F_RATES_IN, _F_HAS_RATES, _F_INSTANT = 0, 1, 2, 3, 4, 5
 _F_VERT = 6  # vertical channel: index in VERTICAL_CHANNELS
-_N_FLAGS = 7
+_F_TABLE = 7  # table demodulation: _T_COMPUTE, _T_STORE (compute and keep) or _T_REUSE
+_N_FLAGS = 8
+_T_COMPUTE, _T_STORE, _T_REUSE = 0, 1, 2
+# a row of the kept table demodulation of a sample: A^-1 (9, row-major), the table's
+# rotation increment (3), C_bs at the sample (9, row-major)
+_D_AINV, _D_WTAB, _D_CBS = 0, 9, 12
+_N_D = 21
 
 VERTICAL_CHANNELS: tuple[str, ...] = ("free", "fixed", "aided")
 """Vertical channel of the navigator (see :class:`Navigator`, docs/vertical-channel.md)."""
@@ -164,7 +170,12 @@ SAMPLE_KINDS: tuple[str, ...] = ("mean", "instantaneous")
 
 @njit(cache=True)
 def _radii(lat: float) -> tuple[float, float]:  # pragma: no cover - compiled
-    s = math.sin(lat)
+    return _radii_s(math.sin(lat))
+
+
+@njit(cache=True)
+def _radii_s(s: float) -> tuple[float, float]:  # pragma: no cover - compiled
+    """Meridian and normal radii ``(R_N, R_E)`` [m] from ``s = sin(lat)``."""
     den = 1.0 - _E2 * s * s
     r_e = _A / math.sqrt(den)
     r_n = _A * (1.0 - _E2) / (den * math.sqrt(den))
@@ -173,7 +184,12 @@ def _radii(lat: float) -> tuple[float, float]:  # pragma: no cover - compiled
 
 @njit(cache=True)
 def _gravity(lat: float, h: float) -> float:  # pragma: no cover - compiled
-    s = math.sin(lat)
+    return _gravity_s(math.sin(lat), h)
+
+
+@njit(cache=True)
+def _gravity_s(s: float, h: float) -> float:  # pragma: no cover - compiled
+    """Normal gravity [m/s^2] from ``s = sin(lat)`` and the height ``h`` [m]."""
     s2 = s * s
     g0 = _GE * (1.0 + _K_SOM * s2) / math.sqrt(1.0 - _E2 * s2)
     return g0 * (1.0 - 2.0 / _A * (1.0 + _F + _M_GRAV - 2.0 * _F * s2) * h
@@ -394,8 +410,11 @@ def _navigate(t: FloatArray, x_w: FloatArray, x_f: FloatArray, ang_in: FloatArra
               omega_ie: float, st: FloatArray, count: NDArray[np.int64],
               out_cns: FloatArray, out_cnb: FloatArray, out_v: FloatArray,
               out_pos: FloatArray, vpar: FloatArray,
-              h_meas: FloatArray) -> None:  # pragma: no cover - compiled
+              h_meas: FloatArray, dem: FloatArray,
+              rows: NDArray[np.int64]) -> None:  # pragma: no cover - compiled
     n = t.shape[0]
+    n_rows = rows.shape[0]
+    r = 0  # the next output row: the solution is written at the samples ``rows`` only
     vert = flags[_F_VERT]
     coning = flags[_F_CONING] != 0
     sculling = flags[_F_SCULLING] != 0
@@ -403,6 +422,10 @@ def _navigate(t: FloatArray, x_w: FloatArray, x_f: FloatArray, ang_in: FloatArra
     rates_in = flags[_F_RATES_IN] != 0
     has_rates = flags[_F_HAS_RATES] != 0
     instant = flags[_F_INSTANT] != 0 and rates_in
+    # the table's part of the increments, kept from a run with the same table (TableMemo):
+    # computed and stored (first run), or read back (the next ones); mean samples only
+    tab = flags[_F_TABLE] if (naxes > 0 and aided and not instant) else _T_COMPUTE
+    reuse = tab == _T_REUSE
     wb_k = np.empty(3)
     fb_k = np.empty(3)
 
@@ -483,6 +506,8 @@ def _navigate(t: FloatArray, x_w: FloatArray, x_f: FloatArray, ang_in: FloatArra
                 ra = 0.0
                 rb = 0.0
                 expect = 0.0
+            if reuse:
+                continue
             d += _TWO_PI * math.floor((expect - d) / _TWO_PI + 0.5)
             # piecewise constant rate: one step located from the end rates, if consistent
             t_step[m] = h
@@ -506,7 +531,11 @@ def _navigate(t: FloatArray, x_w: FloatArray, x_f: FloatArray, ang_in: FloatArra
         for m in range(naxes):
             if not _same_bits(ang1[m], ang0[m]):
                 rest = False
-        if not rest:
+        if reuse:
+            for i in range(3):
+                for j in range(3):
+                    cbs1[i, j] = dem[k, _D_CBS + 3 * i + j]
+        elif not rest:
             _table_dcm(axes, naxes, ang1, tmp, tmp2, cbs1)
         elif k == 0:
             for i in range(3):
@@ -544,6 +573,16 @@ def _navigate(t: FloatArray, x_w: FloatArray, x_f: FloatArray, ang_in: FloatArra
             for i in range(3):
                 a_k[i] = dth[i]
                 dvb[i] = dvs[i]
+        elif reuse:
+            for i in range(3):
+                c1[i] = dth[i] - dem[k, _D_WTAB + i]
+                for j in range(3):
+                    ainv[i, j] = dem[k, _D_AINV + 3 * i + j]
+            _mv(ainv, c1, a_k)
+            _mv(ainv, dvs, dvb)
+            for i in range(3):
+                a_k[i] *= h
+                dvb[i] *= h
         else:
             # sub-interval edges at the rate steps (sorted)
             ne = 1
@@ -632,6 +671,12 @@ def _navigate(t: FloatArray, x_w: FloatArray, x_f: FloatArray, ang_in: FloatArra
                         for j in range(3):
                             amat[i, j] += w * ctau[j, i]  # C_sb = C_bs^T
             _inv3(amat, ainv)
+            if tab == _T_STORE:
+                for i in range(3):
+                    dem[k, _D_WTAB + i] = wtab[i]
+                    for j in range(3):
+                        dem[k, _D_AINV + 3 * i + j] = ainv[i, j]
+                        dem[k, _D_CBS + 3 * i + j] = cbs1[i, j]
             for i in range(3):
                 c1[i] = dth[i] - wtab[i]
             _mv(ainv, c1, a_k)
@@ -676,8 +721,10 @@ def _navigate(t: FloatArray, x_w: FloatArray, x_f: FloatArray, ang_in: FloatArra
         h0 = st[_S_H]
         for i in range(3):
             v0[i] = st[_S_V + i]
-        rn0, re0 = _radii(lat0)
+        # sin and cos of each latitude once: the radii, the Earth rate and gravity share them
+        sl0 = math.sin(lat0)
         cl0 = math.cos(lat0)
+        rn0, re0 = _radii_s(sl0)
         lat1 = lat0
         lon1 = lon0
         h1 = h0
@@ -686,20 +733,21 @@ def _navigate(t: FloatArray, x_w: FloatArray, x_f: FloatArray, ang_in: FloatArra
         cl1 = cl0
         for it in range(2):
             if it == 0:  # predictor: everything at the start of the interval
-                latm = lat0
                 hm = h0
                 for i in range(3):
                     vm[i] = v0[i]
                 rnm = rn0
                 rem = re0
+                sl = sl0
+                cl = cl0
             else:  # corrector: at the middle, from the predicted end
                 latm = 0.5 * (lat0 + lat1)
                 hm = 0.5 * (h0 + h1)
                 for i in range(3):
                     vm[i] = 0.5 * (v0[i] + v1[i])
-                rnm, rem = _radii(latm)
-            cl = math.cos(latm)
-            sl = math.sin(latm)
+                sl = math.sin(latm)
+                cl = math.cos(latm)
+                rnm, rem = _radii_s(sl)
             wie_n = omega_ie * cl
             wie_d = -omega_ie * sl
             wen_n = vm[1] / (rem + hm)
@@ -713,7 +761,7 @@ def _navigate(t: FloatArray, x_w: FloatArray, x_f: FloatArray, ang_in: FloatArra
             wcor[1] = wen_e
             wcor[2] = 2.0 * wie_d + wen_d
             _cross(wcor, vm, c1)
-            g = _gravity(latm, hm)
+            g = _gravity_s(sl, hm)
             v1[0] = v0[0] + dvn[0] - c1[0] * h
             v1[1] = v0[1] + dvn[1] - c1[1] * h
             v1[2] = v0[2] + dvn[2] + (g - c1[2]) * h
@@ -759,21 +807,23 @@ def _navigate(t: FloatArray, x_w: FloatArray, x_f: FloatArray, ang_in: FloatArra
         for i in range(3):
             for j in range(3):
                 st[_S_C + 3 * i + j] = cns[i, j]
-                out_cns[k, i, j] = cns[i, j]
-        _mmt(cns, cbs1, m1)  # C_nb = C_ns C_sb
-        for i in range(3):
-            for j in range(3):
-                out_cnb[k, i, j] = m1[i, j]
             st[_S_V + i] = v1[i]
-            out_v[k, i] = v1[i]
             st[_S_A + i] = a_k[i]
             st[_S_DV + i] = dvb[i]
         st[_S_LAT] = lat1
         st[_S_LON] = lon1
         st[_S_H] = h1
-        out_pos[k, 0] = lat1
-        out_pos[k, 1] = lon1
-        out_pos[k, 2] = h1
+        if r < n_rows and rows[r] == k:
+            _mmt(cns, cbs1, m1)  # C_nb = C_ns C_sb
+            for i in range(3):
+                for j in range(3):
+                    out_cns[r, i, j] = cns[i, j]
+                    out_cnb[r, i, j] = m1[i, j]
+                out_v[r, i] = v1[i]
+            out_pos[r, 0] = lat1
+            out_pos[r, 1] = lon1
+            out_pos[r, 2] = h1
+            r += 1
         for m in range(naxes):
             st[_S_ANG + m] = ang1[m]
             st[_S_RATE + m] = rate_in[k, m] if has_rates else 0.0
@@ -1015,6 +1065,66 @@ class NavStates:
                            ("t_s", "C_ns", "C_nb", "v_n", "lat_rad", "lon_rad", "h_m")))
 
 
+def _bits(a: FloatArray) -> NDArray[np.int64]:
+    return np.ascontiguousarray(a).view(np.int64)
+
+
+class TableMemo:
+    """The table's part of the increments, kept for navigators that meet the same table.
+
+    On a turning table the body-frame increments of a sample are
+    ``A^-1 (dtheta - table rotation) h`` and ``A^-1 dv h``, where ``A`` (the mean of
+    ``C_sb`` over the interval) and the table's rotation come from the encoder alone: three
+    Gauss-Legendre points of the table's motion, ``C_bs`` and a 3x3 inverse, about 40 % of a
+    RINS step. The runs of a campaign cell share their encoder readings (the noise and the
+    unit differ, the table does not), so the first run keeps these per sample and the next
+    ones read them back.
+
+    An entry is reused only when everything it was computed from is the same to the bit: the
+    stamps, the encoder angles and rates of the batch, the stamp and encoder reading of the
+    state before it, the axes and the navigator's flags. The result is then bit-identical to
+    a computation without the memo (the same numbers, read instead of recomputed).
+
+    Parameters
+    ----------
+    max_samples : int
+        Samples kept at most (168 bytes each); batches beyond are computed, not kept.
+    """
+
+    def __init__(self, max_samples: int = 1_000_000) -> None:
+        self.max_samples = int(max_samples)
+        self.kept_samples = 0
+        self.hits = 0
+        self._entries: dict[tuple[float, int], tuple[list[NDArray[np.int64]], FloatArray]] = {}
+
+    def lookup(self, inputs: Sequence[FloatArray], n: int
+               ) -> tuple[int, FloatArray]:
+        """Mode of the kernel for a batch of ``n`` samples and the rows it reads or fills.
+
+        Returns ``(_T_REUSE, rows)`` for a batch met before, ``(_T_STORE, rows)`` for a new
+        one while there is room (``rows`` is filled by the kernel and kept), else
+        ``(_T_COMPUTE, empty)``.
+        """
+        key = (float(inputs[0][0]), n)
+        bits = [_bits(a) for a in inputs]
+        entry = self._entries.get(key)
+        if entry is not None and all(np.array_equal(a, b)
+                                     for a, b in zip(entry[0], bits, strict=True)):
+            self.hits += 1
+            return _T_REUSE, entry[1]
+        if entry is None and self.kept_samples + n > self.max_samples:
+            return _T_COMPUTE, _NO_TABLE
+        if entry is not None:
+            self.kept_samples -= entry[1].shape[0]
+        rows = np.empty((n, _N_D))
+        self._entries[key] = ([b.copy() for b in bits], rows)
+        self.kept_samples += n
+        return _T_STORE, rows
+
+
+_NO_TABLE = np.zeros((0, _N_D))
+
+
 class Navigator:
     """Stateful strapdown navigator (CINS or RINS), chunk-invariant to the last bit.
 
@@ -1053,6 +1163,9 @@ class Navigator:
         at 0 after every step (a ship at sea level, a static base). ``aided``: a third-order
         loop damped by the height measurements of ``height_source`` with the gains
         ``vertical_gains`` (docs/vertical-channel.md).
+    table_memo : TableMemo, optional
+        Shared by navigators on the same table (a campaign cell's runs): the table's part of
+        the increments is computed once (mean samples; the result does not depend on it).
     fixed_height_m : float, optional
         Height held by ``fixed`` [m]; default ``h0_m``.
     vertical_gains : tuple of 3 float, optional
@@ -1079,6 +1192,7 @@ class Navigator:
         fixed_height_m: float | None = None,
         vertical_gains: tuple[float, float, float] | None = None,
         height_source: Callable[[FloatArray], FloatArray] | None = None,
+        table_memo: TableMemo | None = None,
     ) -> None:
         if samples not in SAMPLE_KINDS:
             raise ValueError(f"samples must be one of {', '.join(SAMPLE_KINDS)}, not {samples!r}")
@@ -1089,6 +1203,7 @@ class Navigator:
             raise ValueError("vertical_channel 'aided' needs a height_source")
         self.vertical_channel = vertical_channel
         self.height_source = height_source
+        self.table_memo = table_memo
         gains = (vertical_loop_gains(100.0, float(lat0_rad), float(h0_m))
                  if vertical_gains is None else tuple(float(g) for g in vertical_gains))
         self._vpar = np.array([*gains, float(h0_m if fixed_height_m is None
@@ -1242,18 +1357,26 @@ class Navigator:
 
     def update_rates(self, t_s: ArrayLike, omega_is_s: ArrayLike, f_s: ArrayLike,
                      angles_rad: ArrayLike | None = None,
-                     rates_rps: ArrayLike | None = None) -> NavStates:
+                     rates_rps: ArrayLike | None = None,
+                     rows: ArrayLike | None = None) -> NavStates:
         """Integrate IMU samples given as rates (the ``samples`` kind of the navigator).
 
         For mean rates the increments are ``omega * h`` and ``f * h`` with
         ``h = t_k - t_k-1`` taken from the stamps inside the kernel (exact); instantaneous
         samples are integrated as described for ``samples``. Parameters as :meth:`update`,
-        with ``omega_is_s`` [rad/s] and ``f_s`` [m/s^2] of shape (n, 3).
+        with ``omega_is_s`` [rad/s] and ``f_s`` [m/s^2] of shape (n, 3), and
+
+        rows : array_like of int, shape (r,), optional
+            Positions in the batch (increasing, ``0 <= row < n``) of the samples whose
+            solution is returned; default every sample. The state integrates every sample
+            either way; fewer rows only save writing the rest (e.g. a stream's output rows).
         """
-        return self._run(t_s, omega_is_s, f_s, angles_rad, rates_rps, rates_in=True)
+        return self._run(t_s, omega_is_s, f_s, angles_rad, rates_rps, rates_in=True,
+                         rows=rows)
 
     def _run(self, t_s: ArrayLike, x_w: ArrayLike, x_f: ArrayLike, angles: ArrayLike | None,
-             rates: ArrayLike | None, rates_in: bool) -> NavStates:
+             rates: ArrayLike | None, rates_in: bool,
+             rows: ArrayLike | None = None) -> NavStates:
         t = np.ascontiguousarray(np.atleast_1d(np.asarray(t_s, dtype=float)))
         n = t.shape[0]
         xw = np.ascontiguousarray(np.asarray(x_w, dtype=float).reshape(n, 3))
@@ -1273,20 +1396,35 @@ class Navigator:
             rat = np.zeros((n, max(m, 1)))
         if n and not (t[0] > self._state[_S_T] and np.all(np.diff(t) > 0.0)):
             raise ValueError("IMU stamps must increase and follow the current state")
+        if rows is None:
+            pick = np.arange(n, dtype=np.int64)
+        else:
+            pick = np.ascontiguousarray(np.asarray(rows, dtype=np.int64).reshape(-1))
+            if pick.shape[0] and not (pick[0] >= 0 and pick[-1] < n
+                                      and np.all(np.diff(pick) > 0)):
+                raise ValueError(f"rows must increase within 0..{n - 1}")
         flags = self._flags.copy()
         flags[_F_RATES_IN] = int(rates_in)
-        out_cns = np.empty((n, 3, 3))
-        out_cnb = np.empty((n, 3, 3))
-        out_v = np.empty((n, 3))
-        out_pos = np.empty((n, 3))
+        r = pick.shape[0]
+        out_cns = np.empty((r, 3, 3))
+        out_cnb = np.empty((r, 3, 3))
+        out_v = np.empty((r, 3))
+        out_pos = np.empty((r, 3))
         if self.height_source is not None and self.vertical_channel == "aided":
             h_meas = np.ascontiguousarray(np.asarray(self.height_source(t.copy()),
                                                      dtype=float).reshape(n))
         else:
             h_meas = np.full(n, np.nan)
+        dem = _NO_TABLE
+        if (self.table_memo is not None and n and m and self._flags[_F_AIDED]
+                and not (self._flags[_F_INSTANT] and rates_in)):
+            st = self._state
+            flags[_F_TABLE], dem = self.table_memo.lookup(
+                (t, ang, rat, st[_S_T:_S_T + 1], st[_S_ANG:_S_ANG + m],
+                 st[_S_RATE:_S_RATE + m], self._axes_c, flags.astype(float)), n)
         _navigate(t, xw, xf, ang, rat, self._axes_c, m, flags, self.earth_model.omega_ie_rps,
                   self._state, self._count, out_cns, out_cnb, out_v, out_pos, self._vpar,
-                  h_meas)
-        return NavStates(t_s=t.copy(), C_ns=out_cns, C_nb=out_cnb, v_n=out_v,
+                  h_meas, dem, pick)
+        return NavStates(t_s=t[pick], C_ns=out_cns, C_nb=out_cnb, v_n=out_v,
                          lat_rad=out_pos[:, 0].copy(), lon_rad=out_pos[:, 1].copy(),
                          h_m=out_pos[:, 2].copy())

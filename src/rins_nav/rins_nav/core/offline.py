@@ -43,6 +43,7 @@ from numpy.typing import NDArray
 import rins_nav
 from rins_nav.core import closed_forms
 from rins_nav.core.kalman import filter_columns, filter_summary, filter_table
+from rins_nav.core.mechanization import TableMemo
 from rins_nav.core.nav_errors import NavErrors
 from rins_nav.core.open_loop import OpenLoop
 from rins_nav.core.stream import (
@@ -553,7 +554,7 @@ def navigate(scenario: Scenario, world: World, n: int, source: SampleSource,
              keep_rows: bool = True, on_rows: Callable[[NavErrors], None] | None = None,
              on_filter: Callable[[Rows], None] | None = None,
              sensor_truth: dict[str, Any] | None = None,
-             prefetch: bool = False) -> OfflineResult:
+             prefetch: bool = False, table_memo: TableMemo | None = None) -> OfflineResult:
     """Navigate ``n`` IMU samples and compare them with the truth and the paper's views.
 
     The samples and encoder readings are pushed, chunk by chunk and in order, into the
@@ -601,6 +602,9 @@ def navigate(scenario: Scenario, world: World, n: int, source: SampleSource,
         Read ``source`` one chunk ahead in a background thread (:class:`Prefetch`; the
         result does not depend on it). The caller makes ``source``, ``world`` and
         ``truth_at`` safe to share (e.g. :meth:`BodyMotion.prepare`).
+    table_memo : TableMemo, optional
+        The table's part of the increments shared by runs on the same table
+        (:class:`rins_nav.core.mechanization.TableMemo`; the result does not depend on it).
 
     Returns
     -------
@@ -612,7 +616,8 @@ def navigate(scenario: Scenario, world: World, n: int, source: SampleSource,
                          truth_at, scenario_path=scenario_path, overrides=overrides,
                          chunk=chunk, progress=progress, timing_s=timing_s,
                          open_loop=open_loop, keep_rows=keep_rows, on_rows=on_rows,
-                         on_filter=on_filter, sensor_truth=sensor_truth)
+                         on_filter=on_filter, sensor_truth=sensor_truth,
+                         table_memo=table_memo)
     finally:
         if ahead is not None:
             ahead.close()
@@ -625,7 +630,8 @@ def _navigate(scenario: Scenario, world: World, n: int, source: SampleSource,
               open_loop: bool, keep_rows: bool,
               on_rows: Callable[[NavErrors], None] | None,
               on_filter: Callable[[Rows], None] | None,
-              sensor_truth: dict[str, Any] | None) -> OfflineResult:
+              sensor_truth: dict[str, Any] | None,
+              table_memo: TableMemo | None = None) -> OfflineResult:
     """:func:`navigate` without the prefetching."""
     t_start = time.perf_counter()
     sc = scenario
@@ -636,7 +642,7 @@ def _navigate(scenario: Scenario, world: World, n: int, source: SampleSource,
     if cfg.rins and encoder is None:  # pragma: no cover - programming error of a caller
         raise ValueError("rins navigation needs the encoder readings")
     dt = 1.0 / cfg.imu_rate_hz
-    core = StreamNavigator(cfg, truth_at=truth_at)
+    core = StreamNavigator(cfg, truth_at=truth_at, table_memo=table_memo)
     olp = OpenLoop(world) if open_loop else None
     k_out = output_indices(sc)
     timing = {"generation": 0.0, "navigation": 0.0, "open_loop": 0.0}
@@ -757,8 +763,8 @@ def run_offline(scenario: Scenario, *, scenario_path: str | None = None,
                 keep_rows: bool = True, on_rows: Callable[[NavErrors], None] | None = None,
                 on_filter: Callable[[Rows], None] | None = None,
                 threads: int = 2,
-                truth_memo: dict[tuple[int, int], tuple[FloatArray, FloatArray]] | None = None
-                ) -> OfflineResult:
+                truth_memo: dict[tuple[int, int], tuple[FloatArray, FloatArray]] | None = None,
+                table_memo: TableMemo | None = None) -> OfflineResult:
     """Run a scenario through the core: simulate, navigate, compare (module docstring).
 
     Parameters
@@ -785,6 +791,9 @@ def run_offline(scenario: Scenario, *, scenario_path: str | None = None,
     truth_memo : dict, optional
         The error-free samples shared by the runs of one truth
         (:class:`rins_sim.world.simulate.ImuStream`; the result does not depend on it).
+    table_memo : TableMemo, optional
+        The table's part of the increments shared by the runs of one table (see
+        :func:`navigate`).
 
     Returns
     -------
@@ -817,4 +826,4 @@ def run_offline(scenario: Scenario, *, scenario_path: str | None = None,
                     progress=progress, timing_s={"generation": time.perf_counter() - t_start},
                     open_loop=open_loop, keep_rows=keep_rows, on_rows=on_rows,
                     on_filter=on_filter, sensor_truth=draw_unit(sc.imu),
-                    prefetch=prefetch)
+                    prefetch=prefetch, table_memo=table_memo)

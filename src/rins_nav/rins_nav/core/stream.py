@@ -56,7 +56,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from rins_nav.core.kalman import Aiding, ErrorStateFilter, FilterConfig
-from rins_nav.core.mechanization import Navigator, interpolate_encoder, table_axes
+from rins_nav.core.mechanization import Navigator, TableMemo, interpolate_encoder, table_axes
 from rins_nav.core.nav_errors import NavErrors, nav_errors
 from rins_sim.errors import ConfigError
 from rins_sim.world import frames
@@ -280,13 +280,17 @@ class StreamConfig:
         return output_indices(self.n_imu, self.imu_rate_hz, self.output_rate_hz)
 
     def make_navigator(self, angles0_rad: ArrayLike = (),
-                       rates0_rps: ArrayLike | None = None) -> Navigator:
-        """The navigator on the initial state (encoder angles and rates at the start: RINS)."""
+                       rates0_rps: ArrayLike | None = None,
+                       table_memo: TableMemo | None = None) -> Navigator:
+        """The navigator on the initial state (encoder angles and rates at the start: RINS).
+
+        ``table_memo``: see :class:`rins_nav.core.mechanization.TableMemo` (RINS only).
+        """
         ini = self.initial
         table: dict[str, Any] = {}
         if self.rins:
             table = {"axes": self.axis_units, "angles0_rad": angles0_rad,
-                     "rates0_rps": rates0_rps}
+                     "rates0_rps": rates0_rps, "table_memo": table_memo}
         return Navigator(0.0, ini.C_nb, ini.v_n, ini.lat_rad, ini.lon_rad, ini.h_m,
                          earth_model=self.earth_model, coning_correction=self.coning_correction,
                          sculling_correction=self.sculling_correction, samples=self.samples,
@@ -515,6 +519,9 @@ class StreamNavigator:
         ``truth_at(keys) -> (C_nb, v_n, lat_rad, lon_rad, h_m)`` for the row keys (arrays);
         the errors of every row are then computed as it is emitted (an offline run that
         knows its truth). Without it the truth comes by :meth:`push_truth`.
+    table_memo : TableMemo, optional
+        Given to the navigator (:class:`rins_nav.core.mechanization.TableMemo`: the runs of
+        a campaign cell share the table's part of the increments).
 
     Notes
     -----
@@ -526,8 +533,10 @@ class StreamNavigator:
     rows.
     """
 
-    def __init__(self, config: StreamConfig, truth_at: Any = None) -> None:
+    def __init__(self, config: StreamConfig, truth_at: Any = None,
+                 table_memo: TableMemo | None = None) -> None:
         self.cfg = cfg = config
+        self._table_memo = table_memo
         self._truth_at = truth_at
         self.grid = cfg.time_base == "grid"
         self.imu_grid = SampleGrid(cfg.epoch_s, cfg.imu_rate_hz)
@@ -977,8 +986,8 @@ class StreamNavigator:
         self._start(a0[0], r0[0])
 
     def _start(self, a0: FloatArray, r0: FloatArray | None) -> None:
-        self.navigator = self.cfg.make_navigator(a0, r0) if self.cfg.rins else \
-            self.cfg.make_navigator()
+        self.navigator = self.cfg.make_navigator(a0, r0, self._table_memo) if self.cfg.rins \
+            else self.cfg.make_navigator()
         self.status = "running"
         ini = self.cfg.initial
         if self.grid:
@@ -1069,12 +1078,19 @@ class StreamNavigator:
             self._track.drop_before(int(np.searchsorted(self._track.t, t[-1], side="right"))
                                     - 2)
         snap = est = cov = None
+        # grid: the output rows are known from the indices; without a filter the navigator
+        # writes the solution at those samples only (``at``: positions in ``states``)
+        pick = np.nonzero(self._is_row(keys))[0] if self.grid else None
+        at = pick
         if self.filter is not None:
             states, snap, est, cov = self.filter.process(nav, t, w, f, ang, rat)
-        elif self.cfg.rins:
-            states = nav.update_rates(t, w, f, ang, rat)
         else:
-            states = nav.update_rates(t, w, f)
+            if self.cfg.rins:
+                states = nav.update_rates(t, w, f, ang, rat, rows=pick)
+            else:
+                states = nav.update_rates(t, w, f, rows=pick)
+            if pick is not None:
+                at = np.arange(pick.shape[0])
         first_count = self.counters.integrated
         self.counters.integrated += m
         if not self.grid:
@@ -1084,8 +1100,7 @@ class StreamNavigator:
         if now_ns:
             self.latencies_ns.extend(now_ns - recv[recv > 0])
         # output rows
-        if self.grid:
-            pick = np.nonzero(self._is_row(keys))[0]
+        if pick is not None:
             stamps = np.array([self.imu_grid.stamp_ns(int(k)) for k in keys[pick]],
                               dtype=np.int64)
             t_abs = self.cfg.epoch_s + keys[pick] * self.dt
@@ -1096,7 +1111,7 @@ class StreamNavigator:
                     pick_l.append(i)
                     self._next_out_t = (math.floor(ti / self._out_period + 1e-9) + 1) * \
                         self._out_period
-            pick = np.array(pick_l, dtype=np.int64)
+            pick = at = np.array(pick_l, dtype=np.int64)
             stamps = keys[pick]
             t_abs = stamps * 1e-9
         if pick.shape[0]:
@@ -1104,8 +1119,8 @@ class StreamNavigator:
             if snap is not None and est is not None and cov is not None:
                 fe, fc = est[snap[pick]], cov[snap[pick]]
             self._emit(Rows(keys[pick], stamps, t_abs, first_count + pick + 1,
-                            states.C_nb[pick], states.v_n[pick], states.lat_rad[pick],
-                            states.lon_rad[pick], states.h_m[pick], None, fe, fc))
+                            states.C_nb[at], states.v_n[at], states.lat_rad[at],
+                            states.lon_rad[at], states.h_m[at], None, fe, fc))
         if self.grid and self.done:
             self.status = "done"
         if not self.grid:  # truth of integrated samples that are not rows is not needed

@@ -194,6 +194,30 @@ def test_table_memo_reuses_only_the_same_table():
     assert full.kept_samples == 0
 
 
+def test_rows_return_the_same_solution_at_those_samples():
+    """``rows`` only chooses which samples' solutions are written: the same bits there, the
+    same state after the batch; rows out of order or out of range are refused."""
+    sim = noisy_two_axis(2.0)
+    n = sim.n
+    t = sim.k * sim.dt_s
+    enc = sim.encoder_imu
+    full = make_navigator(sim, rins=True)
+    some = make_navigator(sim, rins=True)
+    args = (t, sim.omega_is_s, sim.f_s, enc.angles_rad[1:], enc.rates_rps[1:])
+    ref = full.update_rates(*args)
+    rows = np.array([0, 7, n // 2, n - 1])
+    got = some.update_rates(*args, rows=rows)
+    for f in ("t_s", "C_ns", "C_nb", "v_n", "lat_rad", "lon_rad", "h_m"):
+        np.testing.assert_array_equal(getattr(got, f), getattr(ref, f)[rows], err_msg=f)
+    np.testing.assert_array_equal(some.snapshot()[0], full.snapshot()[0])
+    assert len(some.update_rates(t[:0] + t[-1] + 1.0, sim.omega_is_s[:0], sim.f_s[:0],
+                                 enc.angles_rad[:0], enc.rates_rps[:0], rows=[])) == 0
+    for bad in ([3, 3], [2, 1], [-1], [n]):
+        nav = make_navigator(sim, rins=True)
+        with pytest.raises(ValueError, match="rows must increase"):
+            nav.update_rates(*args, rows=bad)
+
+
 def test_increments_and_mean_rates_agree_and_snapshot_restores():
     sim = noisy_two_axis(2.0)
     t = sim.k * sim.dt_s

@@ -9,7 +9,8 @@ population preset; one RINS cell, no CINS reference, continuous rotation):
   runs, statistics, figures) with 1 and with 2 worker processes, the runs per second and the
   speed-up from 1 to 2 workers;
 * with ``--pyins``, the same CINS scenario generated and integrated serially with pyins
-  (PyPI ``python-ins``), when it is installed, and the ratio.
+  (PyPI ``python-ins``), when it is installed, against one rins CINS run and against the
+  same CINS campaign (``rins campaign`` with 2 workers, end to end).
 
 Run from the repository root inside ``. tools/env.sh``::
 
@@ -31,10 +32,17 @@ FILES = ["--params", str(REPO / "config/campaign/mems.yaml"),
          "--params", str(REPO / "config/presets/adis16465_1_population.yaml")]
 
 
-def _campaign(runs: int, workers: int, duration: float, out: Path) -> tuple[float, dict]:
+CINS_SETS = ("nav.mode=cins", "turntable.scheme=none")
+"""The CINS campaign timed against pyins: the same scenario with the IMU fixed."""
+
+
+def _campaign(runs: int, workers: int, duration: float, out: Path,
+              sets: tuple[str, ...] = ()) -> tuple[float, dict]:
     cmd = [sys.executable, "-m", "rins_nav.cli", "campaign", *FILES, "--runs", str(runs),
            "--duration", repr(duration), "--no-cins", "--workers", str(workers),
            "--no-progress", "--out", str(out)]
+    for item in sets:
+        cmd += ["--set", item]
     t0 = time.perf_counter()
     subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
     wall = time.perf_counter() - t0
@@ -136,11 +144,13 @@ def main(argv: list[str] | None = None) -> int:
             print(f"pyins, one CINS run generated and integrated serially: {tp:.3f} s "
                   f"(median of {args.pyins_runs}); rins, the same CINS run in this process: "
                   f"{min(ts):.3f} s; ratio {tp / min(ts):.1f}x per run serially")
-            if walls:
-                per = walls[2] / args.runs
-                print(f"{args.runs} CINS runs with pyins serially (projected): "
-                      f"{tp * args.runs:.0f} s; rins campaign with 2 workers: {walls[2]:.0f} s "
-                      f"({tp / per:.1f}x)")
+            if not args.skip_campaign:
+                with tempfile.TemporaryDirectory(prefix="rins-bench-") as tmp:
+                    wall, _ = _campaign(args.runs, 2, args.duration, Path(tmp) / "cins",
+                                        CINS_SETS)
+                print(f"{args.runs} CINS runs with pyins serially (projected from the "
+                      f"median): {tp * args.runs:.0f} s; the same CINS campaign with rins "
+                      f"(2 workers, end to end): {wall:.1f} s; ratio {tp * args.runs / wall:.1f}x")
     return 0
 
 

@@ -194,6 +194,23 @@ def test_table_memo_reuses_only_the_same_table():
     assert full.kept_samples == 0
 
 
+def test_table_memo_interpolates_changed_readings_again():
+    te = np.arange(10) * 0.1
+    a = (0.3 * te)[:, None]
+    r = np.full((10, 1), 0.3)
+    ti = te[1:] - 0.05
+    memo = TableMemo()
+    first = memo.interpolate(te, a, r, ti)
+    again = memo.interpolate(te.copy(), a.copy(), r.copy(), ti.copy())
+    assert again[0] is first[0]  # the kept result
+    b = a.copy()
+    b[4, 0] += 1e-3
+    moved = memo.interpolate(te, b, r, ti)
+    ref = interpolate_encoder(te, b, r, ti, unwrap=False)
+    np.testing.assert_array_equal(moved[0], ref[0])
+    assert not np.array_equal(moved[0], first[0])
+
+
 def test_rows_return_the_same_solution_at_those_samples():
     """``rows`` only chooses which samples' solutions are written: the same bits there, the
     same state after the batch; rows out of order or out of range are refused."""

@@ -103,13 +103,33 @@ def done_runs(path: Path) -> np.ndarray:
     return np.asarray(zarr.open_group(str(path), mode="r", zarr_format=2)["done"][:]) == 1
 
 
-def write_run(path: Path, run: int, errors: np.ndarray) -> None:
-    """Write one run of every cell, ``errors`` shape (cells, T, channels), then its flag."""
+_WRITERS: dict[tuple[str, int, int], tuple[Any, Any]] = {}
+"""This process's open ``error`` and ``done`` arrays by store (path, inode and change time
+of its consolidated metadata: a store made again at the same path is opened again)."""
+
+
+def _writer(path: Path) -> tuple[Any, Any]:
     import zarr
 
-    g = zarr.open_group(str(path), mode="r+", zarr_format=2)
-    g["error"][:, run] = errors
-    g["done"][run] = 1
+    meta = (Path(path) / ".zmetadata").stat()
+    key = (str(path), meta.st_ino, meta.st_mtime_ns)
+    if key not in _WRITERS:
+        if len(_WRITERS) >= 4:
+            _WRITERS.pop(next(iter(_WRITERS)))
+        g = zarr.open_group(str(path), mode="r+", zarr_format=2)
+        _WRITERS[key] = (g["error"], g["done"])
+    return _WRITERS[key]
+
+
+def write_run(path: Path, run: int, errors: np.ndarray) -> None:
+    """Write one run of every cell, ``errors`` shape (cells, T, channels), then its flag.
+
+    The arrays are opened once per process and store (opening the group took more time
+    than writing a run: 3.2 of 5.5 ms).
+    """
+    error, done = _writer(path)
+    error[:, run] = errors
+    done[run] = 1
 
 
 def _percentile(x: np.ndarray, q: float | list[float], axis: int = 0) -> np.ndarray:

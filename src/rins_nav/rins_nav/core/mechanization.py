@@ -1096,6 +1096,31 @@ class TableMemo:
         self.kept_samples = 0
         self.hits = 0
         self._entries: dict[tuple[float, int], tuple[list[NDArray[np.int64]], FloatArray]] = {}
+        self._interp: dict[tuple[float, int], tuple[list[NDArray[np.int64]],
+                                                    tuple[FloatArray, FloatArray | None]]] = {}
+        self._interp_kept = 0
+
+    def interpolate(self, t_enc: FloatArray, angles_rad: FloatArray,
+                    rates_rps: FloatArray | None,
+                    t_imu: FloatArray) -> tuple[FloatArray, FloatArray | None]:
+        """:func:`interpolate_encoder` (``unwrap=False``) of the same readings, kept.
+
+        The result of readings and stamps met before (to the bit) is returned again, not
+        recomputed; while there is room, new ones are kept (their arrays are never written).
+        """
+        inputs = [t_enc, angles_rad, t_imu] + ([] if rates_rps is None else [rates_rps])
+        key = (float(t_imu[0]), int(t_imu.shape[0])) if t_imu.shape[0] else None
+        bits = [_bits(a) for a in inputs]
+        entry = None if key is None else self._interp.get(key)
+        if entry is not None and len(entry[0]) == len(bits) and all(
+                np.array_equal(a, b) for a, b in zip(entry[0], bits, strict=True)):
+            return entry[1]
+        out = interpolate_encoder(t_enc, angles_rad, rates_rps, t_imu, unwrap=False)
+        if key is not None and (key in self._interp
+                                or self._interp_kept + key[1] <= self.max_samples):
+            self._interp_kept += 0 if key in self._interp else key[1]
+            self._interp[key] = ([b.copy() for b in bits], out)
+        return out
 
     def lookup(self, inputs: Sequence[FloatArray], n: int
                ) -> tuple[int, FloatArray]:

@@ -1021,6 +1021,8 @@ class StreamNavigator:
         tr = self._track
         te = tr.t
         lo = max(0, int(np.searchsorted(te, t[0], side="right")) - 2)
+        if self._table_memo is not None:  # the same readings for every run of a cell
+            return self._table_memo.interpolate(te[lo:], tr.a[lo:], tr.r[lo:], t)
         return interpolate_encoder(te[lo:], tr.a[lo:], tr.r[lo:], t, unwrap=False)
 
     def _collect(self) -> None:

@@ -20,6 +20,7 @@ from rins_sim.world.imu_model import (
     SensorTruth,
     misalignment_matrix,
     scale_factor_matrix,
+    run_seed_sequences,
 )
 from rins_sim.world.scenario import load_scenario
 from rins_sim.world.simulate import World
@@ -294,6 +295,22 @@ def test_white_noise_statistics():
     # Independent between axes and samples.
     assert abs(np.corrcoef(dw[:, 0], dw[:, 1])[0, 1]) < 0.01
     assert abs(np.corrcoef(dw[1:, 0], dw[:-1, 0])[0, 1]) < 0.01
+
+
+def test_noise_is_numpys_stream_of_the_seeds():
+    """The normals drawn inside the measurement kernel are NumPy's: the Gauss-Markov start
+    (6), then 12 a sample from ``default_rng(seed)`` and 6 a sample from the rate-random-walk
+    stream, in any chunking."""
+    arw, rrw = 0.3 * DPSH_TO_RPSS, 2.0 * DPH_TO_RPS / 60.0
+    sim = _static_sim(NoiseModel(gyro_arw_rpss=arw, gyro_rrw_rpsps=rrw), seed=7)
+    s = [sim.next(n) for n in (1, 499, 1000)]
+    dw = np.concatenate([x.omega_is_s - x.omega_true_s for x in s])
+    z = np.random.default_rng(7)
+    z.standard_normal(6)
+    white = z.standard_normal((1500, 12))[:, :3] * arw / np.sqrt(0.005)
+    zr = np.random.default_rng(run_seed_sequences(7)["rrw"]).standard_normal((1500, 6))
+    walk = np.cumsum(zr[:, :3] * rrw * np.sqrt(0.005), axis=0)
+    np.testing.assert_allclose(dw, white + walk, rtol=1e-9, atol=1e-15)
 
 
 def test_gauss_markov_variance_and_correlation():

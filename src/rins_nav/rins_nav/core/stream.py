@@ -520,8 +520,9 @@ class StreamNavigator:
         the errors of every row are then computed as it is emitted (an offline run that
         knows its truth). Without it the truth comes by :meth:`push_truth`.
     table_memo : TableMemo, optional
-        Given to the navigator (:class:`rins_nav.core.mechanization.TableMemo`: the runs of
-        a campaign cell share the table's part of the increments).
+        Given to the navigator, and used for the encoder interpolation to the IMU stamps
+        (:class:`rins_nav.core.mechanization.TableMemo`: the runs of a campaign cell share
+        the table's part of the increments; the rows do not depend on it).
 
     Notes
     -----

@@ -19,8 +19,8 @@ from rins_sim.world.imu_model import (
     NoiseModel,
     SensorTruth,
     misalignment_matrix,
-    scale_factor_matrix,
     run_seed_sequences,
+    scale_factor_matrix,
 )
 from rins_sim.world.scenario import load_scenario
 from rins_sim.world.simulate import World

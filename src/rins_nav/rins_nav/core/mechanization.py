@@ -96,6 +96,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numba import njit
@@ -1065,8 +1066,36 @@ class NavStates:
                            ("t_s", "C_ns", "C_nb", "v_n", "lat_rad", "lon_rad", "h_m")))
 
 
-def _bits(a: FloatArray) -> NDArray[np.int64]:
+def _bits(a: NDArray[Any]) -> NDArray[np.int64]:
     return np.ascontiguousarray(a).view(np.int64)
+
+
+class _ExactMemo:
+    """Values by ``(first stamp, n)``, each kept with the bits of what it was computed from.
+
+    :meth:`get` returns a value only when those bits are the same again; :meth:`room` and
+    :meth:`put` keep at most ``max_samples`` samples (a key met again is replaced in place).
+    """
+
+    def __init__(self, max_samples: int) -> None:
+        self.max_samples = int(max_samples)
+        self.kept_samples = 0
+        self._entries: dict[tuple[float, int], tuple[list[NDArray[np.int64]], Any]] = {}
+
+    def get(self, key: tuple[float, int], bits: list[NDArray[np.int64]]) -> Any:
+        entry = self._entries.get(key)
+        if entry is not None and len(entry[0]) == len(bits) and all(
+                np.array_equal(a, b) for a, b in zip(entry[0], bits, strict=True)):
+            return entry[1]
+        return None
+
+    def room(self, key: tuple[float, int]) -> bool:
+        return key in self._entries or self.kept_samples + key[1] <= self.max_samples
+
+    def put(self, key: tuple[float, int], bits: list[NDArray[np.int64]], value: Any) -> None:
+        if key not in self._entries:
+            self.kept_samples += key[1]
+        self._entries[key] = ([b.copy() for b in bits], value)
 
 
 class TableMemo:
@@ -1092,13 +1121,14 @@ class TableMemo:
     """
 
     def __init__(self, max_samples: int = 1_000_000) -> None:
-        self.max_samples = int(max_samples)
-        self.kept_samples = 0
         self.hits = 0
-        self._entries: dict[tuple[float, int], tuple[list[NDArray[np.int64]], FloatArray]] = {}
-        self._interp: dict[tuple[float, int], tuple[list[NDArray[np.int64]],
-                                                    tuple[FloatArray, FloatArray | None]]] = {}
-        self._interp_kept = 0
+        self._rows = _ExactMemo(max_samples)
+        self._interp = _ExactMemo(max_samples)
+
+    @property
+    def kept_samples(self) -> int:
+        """Samples whose table rows are kept."""
+        return self._rows.kept_samples
 
     def interpolate(self, t_enc: FloatArray, angles_rad: FloatArray,
                     rates_rps: FloatArray | None,
@@ -1108,21 +1138,19 @@ class TableMemo:
         The result of readings and stamps met before (to the bit) is returned again, not
         recomputed; while there is room, new ones are kept (their arrays are never written).
         """
+        if not t_imu.shape[0]:
+            return interpolate_encoder(t_enc, angles_rad, rates_rps, t_imu, unwrap=False)
+        key = (float(t_imu[0]), int(t_imu.shape[0]))
         inputs = [t_enc, angles_rad, t_imu] + ([] if rates_rps is None else [rates_rps])
-        key = (float(t_imu[0]), int(t_imu.shape[0])) if t_imu.shape[0] else None
         bits = [_bits(a) for a in inputs]
-        entry = None if key is None else self._interp.get(key)
-        if entry is not None and len(entry[0]) == len(bits) and all(
-                np.array_equal(a, b) for a, b in zip(entry[0], bits, strict=True)):
-            return entry[1]
-        out = interpolate_encoder(t_enc, angles_rad, rates_rps, t_imu, unwrap=False)
-        if key is not None and (key in self._interp
-                                or self._interp_kept + key[1] <= self.max_samples):
-            self._interp_kept += 0 if key in self._interp else key[1]
-            self._interp[key] = ([b.copy() for b in bits], out)
+        out = self._interp.get(key, bits)
+        if out is None:
+            out = interpolate_encoder(t_enc, angles_rad, rates_rps, t_imu, unwrap=False)
+            if self._interp.room(key):
+                self._interp.put(key, bits, out)
         return out
 
-    def lookup(self, inputs: Sequence[FloatArray], n: int
+    def lookup(self, inputs: Sequence[NDArray[Any]], n: int
                ) -> tuple[int, FloatArray]:
         """Mode of the kernel for a batch of ``n`` samples and the rows it reads or fills.
 
@@ -1132,18 +1160,14 @@ class TableMemo:
         """
         key = (float(inputs[0][0]), n)
         bits = [_bits(a) for a in inputs]
-        entry = self._entries.get(key)
-        if entry is not None and all(np.array_equal(a, b)
-                                     for a, b in zip(entry[0], bits, strict=True)):
+        rows = self._rows.get(key, bits)
+        if rows is not None:
             self.hits += 1
-            return _T_REUSE, entry[1]
-        if entry is None and self.kept_samples + n > self.max_samples:
+            return _T_REUSE, rows
+        if not self._rows.room(key):
             return _T_COMPUTE, _NO_TABLE
-        if entry is not None:
-            self.kept_samples -= entry[1].shape[0]
         rows = np.empty((n, _N_D))
-        self._entries[key] = ([b.copy() for b in bits], rows)
-        self.kept_samples += n
+        self._rows.put(key, bits, rows)
         return _T_STORE, rows
 
 
@@ -1446,7 +1470,7 @@ class Navigator:
             st = self._state
             flags[_F_TABLE], dem = self.table_memo.lookup(
                 (t, ang, rat, st[_S_T:_S_T + 1], st[_S_ANG:_S_ANG + m],
-                 st[_S_RATE:_S_RATE + m], self._axes_c, flags.astype(float)), n)
+                 st[_S_RATE:_S_RATE + m], self._axes_c, flags), n)
         _navigate(t, xw, xf, ang, rat, self._axes_c, m, flags, self.earth_model.omega_ie_rps,
                   self._state, self._count, out_cns, out_cnb, out_v, out_pos, self._vpar,
                   h_meas, dem, pick)

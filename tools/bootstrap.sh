@@ -13,7 +13,9 @@
 #              which the symlink install makes live) hash to build/.rins-build.sha256
 #   5. kernels compile every numba kernel once, in this one process, into numba's cache
 #              (python -m rins_nav.core.warmup); skipped while the kernel modules (content,
-#              mtime, size: what numba checks) and the lock hash to build/.rins-kernels.sha256
+#              mtime, size: what numba checks) and the lock hash to build/.rins-kernels.sha256;
+#              otherwise the whole cache is cleared first (numba checks only the file of the
+#              kernel it loads, not the modules whose kernels it compiled into it)
 #
 # Idempotent: a warm run (nothing changed) only hashes a few files. Writes nothing outside
 # the repository except pip's download cache.
@@ -150,7 +152,8 @@ fi
 # Compiled here once, so that the nodes of the first `rins run` load them instead of each
 # compiling them at the same time (tens of seconds on two cores, while data flows).
 KERNEL_STAMP="$ROOT/build/.rins-kernels.sha256"
-kernel_sources=(src/rins_nav/rins_nav/core/mechanization.py src/rins_sim/rins_sim/world/imu_model.py
+kernel_sources=(src/rins_nav/rins_nav/core/mechanization.py src/rins_nav/rins_nav/core/kalman.py
+                src/rins_sim/rins_sim/world/imu_model.py src/rins_sim/rins_sim/world/normals.py
                 src/rins_nav/rins_nav/core/warmup.py)
 kernel_hash="$( { echo "$build_hash"; stat -c '%n %Y %s' "${kernel_sources[@]}";
     sha256sum "${kernel_sources[@]}"; } | sha256sum | cut -d" " -f1)"
@@ -160,6 +163,9 @@ if [ "$force" = 1 ] || [ "$(cat "$KERNEL_STAMP" 2>/dev/null || true)" != "$kerne
     t="$(now)"
     say "kernels: compiling the numba kernels into their cache (about 10 s when cold)"
     rm -f "$KERNEL_STAMP"
+    # a kernel that inlines another module's kernel (imu_model._measure draws with
+    # normals.standard_normal) would be loaded stale if only that other module changed
+    find src -path '*/__pycache__/*' \( -name '*.nbi' -o -name '*.nbc' \) -delete
     ( set +u; . "$ROOT/tools/env.sh"; python -m rins_nav.core.warmup ) >&2 \
         || die "compiling the numba kernels failed"
     echo "$kernel_hash" > "$KERNEL_STAMP"

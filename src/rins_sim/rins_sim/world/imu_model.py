@@ -65,7 +65,7 @@ import numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from rins_sim.world import earth
+from rins_sim.world import earth, normals
 from rins_sim.world.body_motion import BodyMotion
 from rins_sim.world.turntable import TurntableMotion
 
@@ -801,8 +801,8 @@ class SensorTruth:
 
 @numba.njit(cache=True, nogil=True)
 def _measure(w_true: FloatArray, f_true: FloatArray, bias: FloatArray, K: FloatArray,
-             rng: np.random.Generator, white: FloatArray, phi: FloatArray, q: FloatArray,
-             state: FloatArray, noise_on: bool, rrw_rng: np.random.Generator,
+             stream: NDArray[np.uint64], white: FloatArray, phi: FloatArray, q: FloatArray,
+             state: FloatArray, noise_on: bool, rrw_stream: NDArray[np.uint64],
              rrw: FloatArray, rrw_state: FloatArray,
              rrw_on: bool) -> tuple[FloatArray, FloatArray]:
     """Measured samples, row by row (compiled; ``state`` and the generators advance).
@@ -814,9 +814,10 @@ def _measure(w_true: FloatArray, f_true: FloatArray, bias: FloatArray, K: FloatA
         x = x + r_c,  r_c = r_c + rrw_c zr[k, c]    (before use; rate random walk)
 
     ``K`` is (6, 3): rows 0-2 the gyro ``S + M``, rows 3-5 the accelerometer one. ``z`` and
-    ``zr`` are the standard normals of ``rng`` and ``rrw_rng``, 12 and 6 a row, drawn row
-    by row in the order of ``rng.standard_normal((n, 12))`` (the same numbers: numba's
-    generator methods are NumPy's algorithms), without holding them in memory.
+    ``zr`` are the standard normals of the PCG64 streams ``stream`` and ``rrw_stream``
+    (:mod:`rins_sim.world.normals`, advanced in place), 12 and 6 a row, drawn row by row in
+    the order of NumPy's ``standard_normal((n, 12))`` from the same state (the same numbers),
+    without holding them in memory.
     """  # pragma: no cover - compiled
     n = w_true.shape[0]
     w = np.empty((n, 3))
@@ -826,10 +827,10 @@ def _measure(w_true: FloatArray, f_true: FloatArray, bias: FloatArray, K: FloatA
     for k in range(n):
         if noise_on:
             for c in range(12):
-                z[c] = rng.standard_normal()
+                z[c] = normals.standard_normal(stream)
         if rrw_on:
             for c in range(6):
-                zr[c] = rrw_rng.standard_normal()
+                zr[c] = normals.standard_normal(rrw_stream)
         for c in range(6):
             if c < 3:
                 x = w_true[k, 0]
@@ -931,7 +932,6 @@ class ImuSimulator:
         self.epoch_s = float(epoch_s)
         self.k = 0
         self._memo = truth_memo
-        self._rng = np.random.default_rng(seed)
         nz = noise
         self._white = np.array([nz.gyro_arw_rpss] * 3 + [nz.accel_vrw_mpsss] * 3)
         self._white = self._white / np.sqrt(self.dt_s)
@@ -950,12 +950,15 @@ class ImuSimulator:
                         if not isinstance(seed, np.random.SeedSequence)
                         else np.random.SeedSequence(seed.entropy,
                                                     spawn_key=(*seed.spawn_key, 1)))
-        self._rrw_rng = np.random.default_rng(rrw_seed)
+        self._rrw_stream = normals.pcg64_state(np.random.default_rng(rrw_seed))
         self._bias6 = np.concatenate([errors.gyro_bias_rps, errors.accel_bias_mps2])
         self._K6 = np.ascontiguousarray(np.concatenate([errors.gyro_matrix, errors.accel_matrix]))
         self._gm_state = np.zeros(6)
+        rng = np.random.default_rng(seed)
         if self._noise_on:
-            self._gm_state = np.where(on, sig, 0.0) * self._rng.standard_normal(6)
+            self._gm_state = np.where(on, sig, 0.0) * rng.standard_normal(6)
+        # the rest of the noise stream is drawn inside the kernel, from this state on
+        self._stream = normals.pcg64_state(rng)
 
     def stamp(self, k: ArrayLike) -> FloatArray:
         """Stamps ``epoch_s + k * dt_s`` [s] of sample indices ``k``."""
@@ -992,8 +995,8 @@ class ImuSimulator:
                     w_true[sl], f_true[sl] = self.truth.at(tb[sl])
             if self._memo is not None:
                 self._memo[key] = (w_true, f_true)
-        w, f = _measure(w_true, f_true, self._bias6, self._K6, self._rng, self._white,
-                        self._phi, self._q, self._gm_state, self._noise_on, self._rrw_rng,
+        w, f = _measure(w_true, f_true, self._bias6, self._K6, self._stream, self._white,
+                        self._phi, self._q, self._gm_state, self._noise_on, self._rrw_stream,
                         self._rrw, self._rrw_state, self._rrw_on)
         return ImuSamples(k=k, t_s=self.epoch_s + tb, omega_is_s=w, f_s=f,
                           omega_true_s=w_true, f_true_s=f_true)

@@ -51,6 +51,15 @@ TABLE_MEMO_MAX_SAMPLES = 500_000
 MEMO_CELLS = 8
 """Cells whose memos a worker keeps (a task runs every cell of a run, then the next run)."""
 
+RUN_CHUNK_SAMPLES = 250_000
+"""IMU samples a campaign run pushes through the stream at a time.
+
+A 600 s run at 200 Hz goes in one piece instead of six of the default
+(:data:`rins_nav.core.offline.CHUNK`): the stream's Python per chunk is paid once, 7-8 % of
+a run; the result does not depend on it. Longer runs go in pieces of this size (a few tens
+of MB of arrays in a worker).
+"""
+
 _CELL_MEMOS: dict[str, tuple[dict[tuple[int, int], tuple[np.ndarray, np.ndarray]],
                              TableMemo]] = {}
 """This process's memos by :func:`rins_sim.world.simulate.truth_key`."""
@@ -78,12 +87,13 @@ def run_errors(cell: Cell, run: int) -> np.ndarray:
     The errors (rad, m/s, m) and ``nees_nav`` (:data:`rins_nav.campaign.plan.CHANNELS`).
     One thread per worker (``threads=1``: the workers have the cores); the cell's
     error-free samples and its table's part of the increments are computed by its first run
-    in this process and reused (:func:`_cell_memos`; the same bits).
+    in this process and reused (:func:`_cell_memos`; the same bits); the samples go through
+    the stream :data:`RUN_CHUNK_SAMPLES` at a time.
     """
     sc = cell.run_scenario(run)
     truth_memo, table_memo = _cell_memos(sc)
-    res = run_offline(sc, open_loop=False, threads=1, truth_memo=truth_memo,
-                      table_memo=table_memo)
+    res = run_offline(sc, open_loop=False, threads=1, chunk=RUN_CHUNK_SAMPLES,
+                      truth_memo=truth_memo, table_memo=table_memo)
     e = res.errors
     err = np.concatenate([e.attitude_rad, e.velocity_mps, e.position_m], axis=1)
     return np.concatenate([err, nees_nav(err, res.filter_cov, sc)[:, None]], axis=1)

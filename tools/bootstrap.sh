@@ -16,6 +16,10 @@
 #              mtime, size: what numba checks) and the lock hash to build/.rins-kernels.sha256;
 #              otherwise the whole cache is cleared first (numba checks only the file of the
 #              kernel it loads, not the modules whose kernels it compiled into it)
+#   6. bytecode byte-compile rins's own Python modules (python -m compileall); skipped while
+#              their names, mtimes and sizes hash to build/.rins-bytecode.sha256. Where
+#              PYTHONDONTWRITEBYTECODE is set (CI containers) no process writes them, so each
+#              node, worker and verb would compile the sources again: 0.15 s a process here
 #
 # Idempotent: a warm run (nothing changed) only hashes a few files. Writes nothing outside
 # the repository except pip's download cache.
@@ -172,6 +176,21 @@ if [ "$force" = 1 ] || [ "$(cat "$KERNEL_STAMP" 2>/dev/null || true)" != "$kerne
     say "kernels: done ($(since "$t"))"
 else
     note "kernels: numba cache up to date"
+fi
+
+# --- 6. bytecode -----------------------------------------------------------------------
+BYTECODE_STAMP="$ROOT/build/.rins-bytecode.sha256"
+py_dirs=(src/rins_sim/rins_sim src/rins_nav/rins_nav test/rins_testing)
+bytecode_hash="$( { echo "$build_hash"; find "${py_dirs[@]}" -name '*.py' -printf '%p %T@ %s\n' \
+    | LC_ALL=C sort; } | sha256sum | cut -d" " -f1)"
+if [ "$force" = 1 ] || [ "$(cat "$BYTECODE_STAMP" 2>/dev/null || true)" != "$bytecode_hash" ]; then
+    t="$(now)"
+    ( set +u; . "$ROOT/tools/env.sh"; python -m compileall -q "${py_dirs[@]}" ) >/dev/null \
+        || die "byte-compiling the Python modules failed (python -m compileall ${py_dirs[*]})"
+    echo "$bytecode_hash" > "$BYTECODE_STAMP"
+    say "bytecode: done ($(since "$t"))"
+else
+    note "bytecode: up to date"
 fi
 
 note "ready in $(since "$t_start"): source tools/env.sh, or use ./rins and ./run-tests"

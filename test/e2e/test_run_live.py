@@ -61,7 +61,11 @@ def _finish(proc: subprocess.Popen, ros_node, timeout_s: float) -> str:
         proc.send_signal(signal.SIGINT)
         proc.wait(timeout=60)
         raise
-    return proc.stdout.read()
+    out = proc.stdout.read()
+    # nothing at exit either (an executor left to the garbage collector once printed
+    # "Exception ignored in: Executor.__del__" and a traceback after the final table)
+    assert "Traceback" not in out and "Exception ignored" not in out, out[-3000:]
+    return out
 
 
 @pytest.mark.parametrize(("output", "duration"), [("increment", 30.0), ("rate", 20.0)])

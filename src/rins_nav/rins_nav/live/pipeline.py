@@ -539,7 +539,7 @@ class Pipeline:
         rclpy.init(context=context, domain_id=self.domain.domain_id,
                    signal_handler_options=SignalHandlerOptions.NO)
         status = 0
-        node = None
+        node = executor = None
         try:
             node, executor = self._make_watcher(context)
             self._header()
@@ -556,6 +556,10 @@ class Pipeline:
             status = 1
         finally:
             self.stop()
+            # the executor first: left to the garbage collector after the context is gone,
+            # its __del__ prints a traceback at exit (InvalidHandle)
+            if executor is not None:
+                executor.shutdown()
             if node is not None:
                 node.destroy_node()
             context.try_shutdown()

@@ -231,7 +231,7 @@ def main(factory: Callable[..., Node], name: str, args: Sequence[str] | None = N
     from rclpy.signals import SignalHandlerOptions
 
     stop = install_stop_handlers()
-    node = None
+    node = executor = None
     status = EXIT_OK
     try:
         rclpy.init(args=list(sys.argv if args is None else args),
@@ -253,6 +253,9 @@ def main(factory: Callable[..., Node], name: str, args: Sequence[str] | None = N
             final = getattr(node, "diagnostics", None)
             if final is not None and node.context.ok():
                 final.publish_final()
+        if executor is not None:  # before the context: see rins_nav.live.pipeline
+            executor.shutdown()
+        if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
     if stop:

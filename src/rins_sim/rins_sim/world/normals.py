@@ -4,12 +4,12 @@ Why
 ---
 The IMU noise of a campaign run is about two million standard normals (600 s at 200 Hz, 18 a
 sample). numba's ``Generator.standard_normal`` is NumPy's algorithm, but every draw calls the
-bit generator through a function pointer that keeps its state in memory: about 10 ns a
-normal, a quarter of a campaign run. Here the same PCG64 step and the same ziggurat are
-compiled into the calling kernel, with the 128-bit product as one machine multiply: about
-4 ns a normal, and the same numbers in the same order as
-``numpy.random.default_rng(seed).standard_normal()`` (a test compares millions of them,
-the rare tail and wedge branches included).
+bit generator through a function pointer that keeps its state in memory. Here the same
+PCG64 step and the same ziggurat are compiled into the calling kernel, with the 128-bit
+product as one machine multiply: 2.2 times as fast (``benchmarks/bench_normals.py``: 16 ms
+against 35 ms for one run's normals on a 2.0 GHz core), and the same numbers in the same
+order as ``numpy.random.default_rng(seed).standard_normal()`` (a test compares millions of
+them, the rare tail and wedge branches included).
 
 The stream
 ----------

@@ -253,9 +253,8 @@ def main(factory: Callable[..., Node], name: str, args: Sequence[str] | None = N
             final = getattr(node, "diagnostics", None)
             if final is not None and node.context.ok():
                 final.publish_final()
-        if executor is not None:  # before the context: see rins_nav.live.pipeline
-            executor.shutdown()
-        if node is not None:
+            if executor is not None:  # before the context: see rins_nav.live.pipeline
+                executor.shutdown()
             node.destroy_node()
         rclpy.try_shutdown()
     if stop:

@@ -134,3 +134,49 @@ def test_the_pages_closed_form_equals_the_ensemble(case, dof):
     if dof == 1:  # the modulation matters: the fixed IMU's form fails the same test
         fixed = load_scenario(None, BASE + [*case, "turntable.scheme=none"])
         assert abs(attitude_rms_theory(fixed, t)[60] / got[60] - 1.0) > tol
+
+
+def _correlated_by_steps(C_ns, dt, s_gm, tau, K):
+    """The 9-state covariance ``[psi, b_gm, b_rrw]`` propagated step by step, as a check."""
+    n = C_ns.shape[0]
+    phi = math.exp(-dt / tau) if s_gm > 0.0 else 0.0
+    a = tau * (1.0 - phi) if s_gm > 0.0 else 0.0
+    q = s_gm * s_gm
+    P = np.zeros((9, 9))
+    P[3:6, 3:6] = q * np.eye(3)
+    out = [0.0]
+    for k in range(n):
+        C = C_ns[k]
+        F = np.eye(9)
+        F[0:3, 3:6], F[3:6, 3:6], F[0:3, 6:9] = -a * C, phi * np.eye(3), -dt * C
+        Q = np.zeros((9, 9))
+        if s_gm > 0.0:
+            v_int = q * tau * tau * (2.0 * dt / tau - 3.0 + 4.0 * phi - phi * phi)
+            Q[0:3, 0:3] = v_int * np.eye(3)
+            Q[0:3, 3:6] = -q * tau * (1.0 - phi) ** 2 * C
+            Q[3:6, 0:3] = Q[0:3, 3:6].T
+            Q[3:6, 3:6] = q * (1.0 - phi * phi) * np.eye(3)
+        Q[0:3, 0:3] += K * K * dt ** 3 / 3.0 * np.eye(3)
+        Q[0:3, 6:9] = -K * K * dt * dt / 2.0 * C
+        Q[6:9, 0:3] = Q[0:3, 6:9].T
+        Q[6:9, 6:9] = K * K * dt * np.eye(3)
+        P = F @ P @ F.T + Q
+        out.append(np.trace(P[0:3, 0:3]))
+    return np.array(out)
+
+
+@pytest.mark.parametrize("s_gm, tau, K", [(2e-5, 1.0, 1e-7), (1e-5, 100.0, 0.0),
+                                          (0.0, 0.0, 3e-7)])
+def test_correlated_terms_equal_the_step_by_step_covariance(s_gm, tau, K):
+    """The closed-form blocks of :func:`_correlated` (no loop over the steps) against the
+    9-state covariance propagated one step at a time; ``tau = 1 s`` at ``dt = 0.05 s`` makes
+    :func:`_ar1_sums` use several blocks."""
+    from rins_nav.campaign.theory import _correlated
+    from rins_sim.world.frames import rotvec_to_dcm
+
+    rng = np.random.default_rng(3)
+    C = rotvec_to_dcm(np.cumsum(rng.normal(0.0, 0.05, (3000, 3)), axis=0))
+    want = _correlated_by_steps(C, 0.05, s_gm, tau, K)
+    got = _correlated(C, 0.05, s_gm if tau > 0.0 else 0.0, tau, K)
+    assert want[-1] > 0.0
+    np.testing.assert_allclose(got, want, rtol=1e-10, atol=1e-12 * want[-1])

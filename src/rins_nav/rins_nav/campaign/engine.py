@@ -19,6 +19,7 @@ from __future__ import annotations
 import math
 import re
 import socket
+import threading
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -205,9 +206,105 @@ def _connect(address: str) -> Any:
                           f"there ({type(exc).__name__}: {exc})") from None
 
 
+WARM_DURATION_S = 1.0
+"""Length of the short run of each cell a worker makes while the store is being created."""
+
+
+def warm_worker(cells: Sequence[Cell]) -> int:
+    """Load what the runs need in this worker: the modules and every kernel signature.
+
+    One :data:`WARM_DURATION_S` run of each cell, outside the cells' memos and with its own
+    seeds, so the first real run of a worker does not pay the numba cache loads (about
+    0.5 s). Returns how many cells were warmed (a cell whose short version a rule refuses
+    is skipped: its real runs report their own errors).
+    """
+    warmed = 0
+    for c in cells:
+        try:
+            sc = c.run_scenario(0).with_overrides([f"shared.duration_s={WARM_DURATION_S!r}"])
+        except ConfigError:
+            continue
+        run_offline(sc, open_loop=False, threads=1)
+        warmed += 1
+    return warmed
+
+
+class EngineStart:
+    """The engine of a campaign, started in a background thread.
+
+    A local cluster takes about a second to start and each of its workers another second to
+    import rins and load its kernels (:func:`warm_worker`); ``rins campaign`` starts it
+    before it creates the store, so both happen at once. :meth:`client` waits for the start
+    and raises what it raised (a :class:`~rins_sim.errors.ConfigError` for a scheduler that
+    cannot be reached); :meth:`close` stops what was started, after the start has finished,
+    so nothing outlives it.
+
+    Parameters
+    ----------
+    workers : int
+        Worker processes of the local cluster (ignored with ``scheduler``), 1 or more.
+    scheduler : str, optional
+        Address of a running Dask scheduler (:func:`check_scheduler`'s form).
+    cells : sequence of Cell
+        The cells the workers are warmed for (none: no warm-up).
+    """
+
+    def __init__(self, workers: int, scheduler: str | None = None,
+                 cells: Sequence[Cell] = ()) -> None:
+        if scheduler is not None:
+            check_scheduler(scheduler)
+        self._workers = workers
+        self._scheduler = scheduler
+        self._cells = list(cells)
+        self._cluster: Any = None
+        self._client: Any = None
+        self._error: BaseException | None = None
+        self._thread = threading.Thread(target=self._start, name="rins-campaign-engine",
+                                        daemon=True)
+        self._thread.start()
+
+    def _start(self) -> None:
+        try:
+            if self._scheduler is not None:
+                self._client = _connect(self._scheduler)
+            else:
+                from distributed import Client
+
+                self._cluster = _local_cluster(self._workers)
+                self._client = Client(self._cluster)
+            if self._cells:
+                self._client.run(warm_worker, self._cells)
+        except BaseException as exc:  # handed to the caller of client()
+            self._error = exc
+
+    @property
+    def engine(self) -> str:
+        """``tcp`` (a running scheduler) or ``local-cluster``."""
+        return "tcp" if self._scheduler is not None else "local-cluster"
+
+    def client(self) -> Any:
+        """The connected ``distributed.Client``, once the start is done."""
+        self._thread.join()
+        if self._error is not None:
+            raise self._error
+        return self._client
+
+    def close(self) -> None:
+        """Close the client and the local cluster (after the start has finished)."""
+        self._thread.join()
+        try:
+            if self._client is not None:
+                self._client.close()
+        finally:
+            if self._cluster is not None:
+                self._cluster.close()
+            self._client = self._cluster = None
+
+
 def execute(plan: CampaignPlan, path: Path, todo: Sequence[int], *, workers: int = 2,
             scheduler: str | None = None, progress: ProgressFn | None = None,
-            batch_size: int | None = None) -> dict[str, Any]:
+            batch_size: int | None = None,
+            started: EngineStart | None = None) -> dict[str, Any]:
     """Compute the runs ``todo`` into the store, then every cell's statistics.
 
     Parameters
@@ -225,6 +322,9 @@ def execute(plan: CampaignPlan, path: Path, todo: Sequence[int], *, workers: int
         ``progress(done, total, what)`` as runs complete (``total`` = all runs).
     batch_size : int, optional
         Runs per task (default: :func:`batches`).
+    started : EngineStart, optional
+        An engine started earlier (the caller closes it); without it the engine of
+        ``workers`` and ``scheduler`` is started here and closed before returning.
 
     Returns
     -------
@@ -253,15 +353,10 @@ def execute(plan: CampaignPlan, path: Path, todo: Sequence[int], *, workers: int
         final = [store.cell_statistics(path, c) for c in range(len(cells))]
         return {"engine": "in-process", "workers": 0, "runs_s": t1 - t0,
                 "stats_s": time.perf_counter() - t1, "final": final, "task_seconds": task_s}
-    if scheduler is not None:
-        check_scheduler(scheduler)
-        client = _connect(scheduler)
-        cluster = None
-    else:
-        cluster = _local_cluster(workers)
-        from distributed import Client
-        client = Client(cluster)
+    own = started is None
+    eng = EngineStart(workers, scheduler) if started is None else started
     try:
+        client = eng.client()
         from distributed import as_completed
 
         n_workers = max(1, len(client.scheduler_info(n_workers=-1).get("workers", {})))
@@ -282,10 +377,8 @@ def execute(plan: CampaignPlan, path: Path, todo: Sequence[int], *, workers: int
         except BaseException:
             client.cancel(futures)
             raise
-        engine = "tcp" if scheduler is not None else "local-cluster"
-        return {"engine": engine, "workers": n_workers, "runs_s": t1 - t0,
+        return {"engine": eng.engine, "workers": n_workers, "runs_s": t1 - t0,
                 "stats_s": time.perf_counter() - t1, "final": final, "task_seconds": task_s}
     finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
+        if own:
+            eng.close()

@@ -112,47 +112,74 @@ def attitude_rms_theory(scenario: Scenario, t_s: FloatArray) -> FloatArray:
     return np.sqrt(np.interp(t_s, t_grid, ms))
 
 
+def _ar1_sums(x: FloatArray, phi: float) -> FloatArray:
+    """``y[0] = 0``, ``y[k+1] = phi y[k] + x[k]`` along axis 0, without a Python loop.
+
+    In blocks short enough that ``phi**-L`` stays below ``e**40``: inside a block
+    ``y[s+i] = phi**i (y[s] + sum_{j<i} phi**-(j+1) x[s+j])``, whose weighted terms are at
+    most ``e**40`` and whose sum is scaled back at once (relative rounding of the terms).
+
+    Parameters
+    ----------
+    x : ndarray, shape (n, ...)
+    phi : float
+        In ``(0, 1]``.
+
+    Returns
+    -------
+    ndarray, shape (n + 1, ...)
+    """
+    n = x.shape[0]
+    y = np.zeros((n + 1, *x.shape[1:]))
+    block = n if phi == 1.0 else max(1, int(40.0 / -math.log(phi)))
+    for s in range(0, n, block):
+        xb = x[s:s + block]
+        i = np.arange(1, xb.shape[0] + 1, dtype=float)
+        shape = (-1,) + (1,) * (x.ndim - 1)
+        w_in = phi ** -i  # weights of x[s+j], j = i - 1
+        w_out = phi ** i
+        y[s + 1:s + 1 + xb.shape[0]] = w_out.reshape(shape) * (
+            y[s] + np.cumsum(w_in.reshape(shape) * xb, axis=0))
+    return y
+
+
 def _correlated(C_ns: FloatArray, dt: float, s_gm: float, tau: float, K: float
                 ) -> FloatArray:
     """``tr Cov psi`` from the Gauss-Markov and random-walk biases, modulated by ``C_ns``.
 
     Covariance of ``x = [psi, b_gm, b_rrw]`` (9) propagated exactly for the biases over each
-    step (``phi = exp(-dt / tau)``) and with the step's mid-point ``C_ns`` for ``psi``.
+    step (``phi = exp(-dt / tau)``) and with the step's mid-point ``C_k`` for ``psi``:
+    ``psi' = psi - a C_k b_gm - dt C_k b_rrw + w_psi``, ``b_gm' = phi b_gm + w_b``,
+    ``b_rrw' = b_rrw + w_r``. Its blocks have closed forms: ``Cov b_gm = s_gm^2 I`` (stationary),
+    ``Cov b_rrw = K^2 dt k I``, the two uncorrelated; the cross-covariances are running sums
+    of the ``C_k`` (an exponentially weighted one for ``b_gm``, :func:`_ar1_sums`), so the
+    trace of ``Cov psi`` accumulates without a loop over the steps.
+
+    Returns
+    -------
+    ndarray, shape (n + 1,)
+        ``tr Cov psi`` [rad^2] at the step ends ``0, dt, ..., n dt``.
     """
     n = C_ns.shape[0]
-    out = np.zeros(n + 1)
-    P = np.zeros((9, 9))
-    if s_gm > 0.0:
-        P[3:6, 3:6] = s_gm * s_gm * np.eye(3)
-    phi = math.exp(-dt / tau) if s_gm > 0.0 else 0.0
-    # integral of the Gauss-Markov bias over a step, in terms of its start value, and the
-    # driving noise's share (exact first and second moments over one step)
-    a = tau * (1.0 - phi) if s_gm > 0.0 else 0.0
-    Phi = np.eye(9)
-    Q = np.zeros((9, 9))
+    d_tr = np.zeros(n)  # increments of tr Cov psi over each step
+    k = np.arange(n, dtype=float)
     if s_gm > 0.0:
         q = s_gm * s_gm
-        v_b = q * (1.0 - phi * phi)  # new variance of b over a step
-        v_i = q * tau * tau * (2.0 * dt / tau - 3.0 + 4.0 * phi - phi * phi)  # of its integral
+        phi = math.exp(-dt / tau)
+        # integral of the Gauss-Markov bias over a step, in terms of its start value, and
+        # the driving noise's share (exact first and second moments over one step)
+        a = tau * (1.0 - phi)
+        v_i = q * tau * tau * (2.0 * dt / tau - 3.0 + 4.0 * phi - phi * phi)  # its integral
         c_ib = q * tau * (1.0 - phi) ** 2  # integral with the new b
-        Q[3:6, 3:6] = v_b * np.eye(3)
+        # Cov(psi, b_gm)_k+1 = phi Cov(psi, b_gm)_k - (a phi q + c_ib) C_k
+        P_pb = -(a * phi * q + c_ib) * _ar1_sums(C_ns, phi)[:-1]
+        d_tr += -2.0 * a * np.einsum("kij,kij->k", P_pb, C_ns) + 3.0 * a * a * q + 3.0 * v_i
     if K > 0.0:
-        Q[6:9, 6:9] = K * K * dt * np.eye(3)
-    I3 = np.eye(3)
-    for k in range(n):
-        C = C_ns[k]
-        Phi[0:3, 3:6] = -a * C
-        Phi[3:6, 3:6] = phi * I3
-        Phi[0:3, 6:9] = -dt * C
-        Qk = Q.copy()
-        if s_gm > 0.0:
-            Qk[0:3, 0:3] = v_i * I3
-            Qk[0:3, 3:6] = -c_ib * C
-            Qk[3:6, 0:3] = -c_ib * C.T
-        if K > 0.0:
-            Qk[0:3, 0:3] += K * K * dt ** 3 / 3.0 * I3
-            Qk[0:3, 6:9] = -K * K * dt * dt / 2.0 * C
-            Qk[6:9, 0:3] = -K * K * dt * dt / 2.0 * C.T
-        P = Phi @ P @ Phi.T + Qk
-        out[k + 1] = P[0, 0] + P[1, 1] + P[2, 2]
-    return out
+        kk = K * K
+        # Cov(psi, b_rrw)_k+1 = Cov(psi, b_rrw)_k - K^2 dt^2 (k + 1/2) C_k
+        w = -kk * dt * dt * (k + 0.5)
+        P_pr = np.concatenate([np.zeros((1, 3, 3)),
+                               np.cumsum(w[:, None, None] * C_ns, axis=0)[:-1]])
+        d_tr += (-2.0 * dt * np.einsum("kij,kij->k", P_pr, C_ns) + 3.0 * kk * dt ** 3 * k
+                 + kk * dt ** 3)
+    return np.concatenate([[0.0], np.cumsum(d_tr)])

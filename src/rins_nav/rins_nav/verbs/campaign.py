@@ -90,28 +90,36 @@ def run(args: argparse.Namespace) -> int:
                           if old.get(k) != plan.settings().get(k))
             raise ConfigError(f"--resume: {path} holds another campaign (differs in "
                               f"{', '.join(diff)}); use the same options or another --out")
-    else:
-        if path.exists():
-            raise ConfigError(f"--out {out}: already holds {store.STORE_NAME}; add --resume "
-                              "to finish it or choose another directory")
-        try:
-            out.mkdir(parents=True, exist_ok=True)
-        except OSError as exc:
-            raise ConfigError(f"--out {out}: cannot create: {exc.strerror}") from None
-        store.create(path, plan, scenario_to_yaml(base, "base scenario of the campaign"))
-    todo = np.nonzero(~store.done_runs(path))[0].tolist()
-    bar = Progress("rins campaign", enabled=not args.no_progress, unit="runs")
+    elif path.exists():
+        raise ConfigError(f"--out {out}: already holds {store.STORE_NAME}; add --resume "
+                          "to finish it or choose another directory")
     previous = signal.signal(signal.SIGTERM, _interrupt)  # SIGTERM stops as Ctrl-C does
+    # the engine starts (cluster, workers' imports and kernels) while the store is created
+    started = (engine.EngineStart(args.workers, args.scheduler, plan.cells)
+               if args.scheduler is not None or args.workers > 0 else None)
+    bar = Progress("rins campaign", enabled=not args.no_progress, unit="runs")
+    created = False
     try:
+        if not args.resume:
+            try:
+                out.mkdir(parents=True, exist_ok=True)
+            except OSError as exc:
+                raise ConfigError(f"--out {out}: cannot create: {exc.strerror}") from None
+            store.create(path, plan, scenario_to_yaml(base, "base scenario of the campaign"))
+            created = True
+        todo = np.nonzero(~store.done_runs(path))[0].tolist()
         result = engine.execute(plan, path, todo, workers=args.workers,
-                                scheduler=args.scheduler, progress=bar.update)
+                                scheduler=args.scheduler, progress=bar.update,
+                                started=started)
     except BaseException:
         bar.close()
-        if not args.resume and not store.done_runs(path).any():
+        if not args.resume and (not created or not store.done_runs(path).any()):
             shutil.rmtree(path, ignore_errors=True)  # nothing worth resuming
         raise
     finally:
         signal.signal(signal.SIGTERM, previous)
+        if started is not None:
+            started.close()
     bar.close()
     summary = pages.write_outputs(out, plan, result, computed=len(todo),
                                   wall_s=time.perf_counter() - t_start)

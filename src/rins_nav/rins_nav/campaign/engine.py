@@ -27,7 +27,7 @@ from typing import Any
 
 import numpy as np
 
-from rins_nav.campaign import store
+from rins_nav.campaign import store, theory
 from rins_nav.campaign.plan import CampaignPlan, Cell
 from rins_nav.core.kalman import nees
 from rins_nav.core.mechanization import TableMemo
@@ -331,7 +331,8 @@ def execute(plan: CampaignPlan, path: Path, todo: Sequence[int], *, workers: int
     dict
         ``engine``, ``workers``, ``runs_s`` (wall time of the runs), ``stats_s``, ``final``
         (per cell: the final-stamp row of :func:`rins_nav.campaign.store.cell_statistics`),
-        ``task_seconds`` (summed compute time of the run tasks).
+        ``task_seconds`` (summed compute time of the run tasks), ``theory_rad`` (per cell,
+        :func:`rins_nav.campaign.theory.closed_form_curves` at the output stamps).
     """
     path = Path(path).resolve()  # workers of a remote cluster may have another cwd
     cells = list(plan.cells)
@@ -351,8 +352,10 @@ def execute(plan: CampaignPlan, path: Path, todo: Sequence[int], *, workers: int
                 progress(done, total, f"run {part[-1]}")
         t1 = time.perf_counter()
         final = [store.cell_statistics(path, c) for c in range(len(cells))]
+        curves = theory.closed_form_curves([c.scenario for c in cells], plan.t_rel_s)
         return {"engine": "in-process", "workers": 0, "runs_s": t1 - t0,
-                "stats_s": time.perf_counter() - t1, "final": final, "task_seconds": task_s}
+                "stats_s": time.perf_counter() - t1, "final": final, "task_seconds": task_s,
+                "theory_rad": curves}
     own = started is None
     eng = EngineStart(workers, scheduler) if started is None else started
     try:
@@ -373,12 +376,17 @@ def execute(plan: CampaignPlan, path: Path, todo: Sequence[int], *, workers: int
             t1 = time.perf_counter()
             stats = [client.submit(store.cell_statistics, path, c, pure=False)
                      for c in range(len(cells))]
+            # the closed forms too: a worker has the kernels the truth needs loaded
+            curves_f = client.submit(theory.closed_form_curves, [c.scenario for c in cells],
+                                     plan.t_rel_s, pure=False)
             final = client.gather(stats)
+            curves = curves_f.result()
         except BaseException:
             client.cancel(futures)
             raise
         return {"engine": eng.engine, "workers": n_workers, "runs_s": t1 - t0,
-                "stats_s": time.perf_counter() - t1, "final": final, "task_seconds": task_s}
+                "stats_s": time.perf_counter() - t1, "final": final, "task_seconds": task_s,
+                "theory_rad": curves}
     finally:
         if own:
             eng.close()

@@ -102,24 +102,24 @@ def cep_figure(ds: Any, path: Path) -> Path:
     return path
 
 
-def attitude_theory(ds: Any, plan: CampaignPlan) -> list[dict[str, Any]]:
+def attitude_theory(ds: Any, plan: CampaignPlan,
+                    curves: list[np.ndarray | None]) -> list[dict[str, Any]]:
     """Per cell without a filter: the ensemble RMS of ``|attitude error|`` and its closed form.
 
     The ensemble value at each stamp is ``sqrt(rms_N^2 + rms_E^2 + rms_D^2)`` of the store;
-    the closed form is :func:`rins_nav.campaign.theory.attitude_rms_theory`. The ratio is
-    summarised (median, range) over the stamps after the first up to
+    the closed form ``curves[i]`` is :func:`rins_nav.campaign.theory.attitude_rms_theory`
+    (the engine computes them, :func:`rins_nav.campaign.theory.closed_form_curves`). The
+    ratio is summarised (median, range) over the stamps after the first up to
     :data:`THEORY_WINDOW_S`; its sampling error is about ``1 / sqrt(2 runs)`` or less.
     """
-    from rins_nav.campaign.theory import attitude_rms_theory
-
     t = np.asarray(ds["time"].values, dtype=float)
     rms = np.asarray(ds["rms"].sel(channel=["att_n", "att_e", "att_d"]).values)  # (c, t, 3)
     out = []
     for i, c in enumerate(plan.cells):
-        if c.scenario.nav.filter != "none":
+        theory = curves[i]
+        if theory is None:
             continue
         ens = np.sqrt(np.sum(rms[i] ** 2, axis=-1))
-        theory = attitude_rms_theory(c.scenario, t)
         w = (t > 0.0) & (t <= THEORY_WINDOW_S + 1e-9) & (theory > 0.0)
         ratio = ens[w] / theory[w]
         out.append({"cell": c.name, "t_s": t.tolist(), "ensemble_rad": ens.tolist(),
@@ -244,7 +244,7 @@ def write_outputs(out: Path, plan: CampaignPlan, result: dict[str, Any], *, comp
     cons = filter_consistency(ds, plan)
     if cons:
         summary["filter_consistency"] = cons
-    theory = attitude_theory(ds, plan)
+    theory = attitude_theory(ds, plan, result["theory_rad"])
     if theory:
         theory_figure(theory, out / THEORY_FIGURE)
         summary["figures"].append(THEORY_FIGURE)

@@ -27,6 +27,7 @@ slowly moving body, no filter. Steps: ``dt`` at most 0.05 s and 1/40 of a table 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 from numpy.typing import NDArray
@@ -110,6 +111,13 @@ def attitude_rms_theory(scenario: Scenario, t_s: FloatArray) -> FloatArray:
         ms_noise = ms_noise + _correlated(C_ns, dt, s_gm if tau > 0.0 else 0.0, tau, K)
     ms = ms_turn_on + ms_noise
     return np.sqrt(np.interp(t_s, t_grid, ms))
+
+
+def closed_form_curves(scenarios: Sequence[Scenario], t_s: FloatArray
+                       ) -> list[FloatArray | None]:
+    """:func:`attitude_rms_theory` of each cell without a filter (None for the others)."""
+    return [attitude_rms_theory(sc, t_s) if sc.nav.filter == "none" else None
+            for sc in scenarios]
 
 
 def _ar1_sums(x: FloatArray, phi: float) -> FloatArray:

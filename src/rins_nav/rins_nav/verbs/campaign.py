@@ -13,14 +13,16 @@ fan charts and CEP curves and ``DIR/index.html`` (:mod:`rins_nav.campaign.pages`
 from __future__ import annotations
 
 import argparse
+import importlib
 import shutil
 import signal
+import threading
 import time
 from pathlib import Path
 
 import numpy as np
 
-from rins_nav.campaign import engine, pages, store
+from rins_nav.campaign import engine, store
 from rins_nav.campaign.plan import make_plan
 from rins_nav.verbs import scenario_args
 from rins_nav.verbs.progress import Progress
@@ -55,8 +57,28 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="do not show the progress bar")
 
 
+PAGES_MODULE = "rins_nav.campaign.pages"
+"""The figures and pages (matplotlib: about 1.4 s to import), imported while the runs go."""
+
+
 def _interrupt(signum: int, frame: object) -> None:
     raise KeyboardInterrupt
+
+
+def _import_in_background(module: str) -> None:
+    """Start importing ``module`` in a daemon thread.
+
+    A later import of it waits for the thread's to finish (Python's import lock) or, if
+    that one failed, raises the error itself.
+    """
+
+    def _load() -> None:
+        try:
+            importlib.import_module(module)
+        except Exception:  # noqa: S110 - the main thread's import reports it
+            pass
+
+    threading.Thread(target=_load, name=f"import {module}", daemon=True).start()
 
 
 def run(args: argparse.Namespace) -> int:
@@ -108,6 +130,7 @@ def run(args: argparse.Namespace) -> int:
             store.create(path, plan, scenario_to_yaml(base, "base scenario of the campaign"))
             created = True
         todo = np.nonzero(~store.done_runs(path))[0].tolist()
+        _import_in_background(PAGES_MODULE)
         result = engine.execute(plan, path, todo, workers=args.workers,
                                 scheduler=args.scheduler, progress=bar.update,
                                 started=started)
@@ -121,6 +144,7 @@ def run(args: argparse.Namespace) -> int:
         if started is not None:
             started.close()
     bar.close()
+    pages = importlib.import_module(PAGES_MODULE)
     summary = pages.write_outputs(out, plan, result, computed=len(todo),
                                   wall_s=time.perf_counter() - t_start)
     print(pages.final_table_text(summary))

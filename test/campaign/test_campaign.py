@@ -292,6 +292,34 @@ def test_resume_after_sigint_computes_only_the_missing_runs(tmp_path):
     _assert_same_store(ref, out)
 
 
+def test_sigterm_while_the_engine_starts_leaves_no_process_and_no_store(tmp_path):
+    """The local cluster starts in the background while the store is created: a TERM at
+    that moment stops the command with its interrupt status, closes the cluster once its
+    start is done (no worker outlives the command) and removes the empty store."""
+    out = tmp_path / "camp"
+    cmd = [sys.executable, "-m", "rins_nav.cli", "campaign", *FILES, *SMALL, "--runs", "4",
+           "--workers", "2", "--out", str(out)]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + DEADLINE_S
+    children: list[psutil.Process] = []
+    try:
+        while not children:  # the cluster's first process: the engine is starting
+            assert proc.poll() is None, proc.communicate()
+            assert time.monotonic() < deadline, "no cluster process started"
+            children = psutil.Process(proc.pid).children(recursive=True)
+            time.sleep(0.02)  # polling the process tree, with a deadline
+        proc.send_signal(signal.SIGTERM)
+        out_text, err = proc.communicate(timeout=DEADLINE_S)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 130, f"{out_text}\n{err}"
+    assert "interrupted" in err and "Traceback" not in err, err
+    _, alive = psutil.wait_procs(children, timeout=20)
+    assert not [c for c in alive if _alive(c)], alive
+    assert not (out / store.STORE_NAME).exists()
+
+
 @pytest.mark.parametrize(("extra", "names"), [
     (["--vary", "turntable.scheme"], "--vary 'turntable.scheme'"),
     (["--vary", "turntable.schema=none,continuous"], "turntable.schema"),

@@ -140,9 +140,11 @@ def run(args: argparse.Namespace) -> int:
             shutil.rmtree(path, ignore_errors=True)  # nothing worth resuming
         raise
     finally:
-        signal.signal(signal.SIGTERM, previous)
-        if started is not None:
-            started.close()
+        try:
+            if started is not None:
+                started.close()  # under the SIGTERM handler: a TERM now still stops cleanly
+        finally:
+            signal.signal(signal.SIGTERM, previous)
     bar.close()
     pages = importlib.import_module(PAGES_MODULE)
     summary = pages.write_outputs(out, plan, result, computed=len(todo),

@@ -237,7 +237,7 @@ class EngineStart:
     before it creates the store, so both happen at once. :meth:`client` waits for the start
     and raises what it raised (a :class:`~rins_sim.errors.ConfigError` for a scheduler that
     cannot be reached); :meth:`close` stops what was started, after the start has finished,
-    so nothing outlives it.
+    so nothing outlives it (:meth:`start_close` lets it stop while the caller goes on).
 
     Parameters
     ----------
@@ -259,6 +259,8 @@ class EngineStart:
         self._cluster: Any = None
         self._client: Any = None
         self._error: BaseException | None = None
+        self._closer: threading.Thread | None = None
+        self._close_error: BaseException | None = None
         self._thread = threading.Thread(target=self._start, name="rins-campaign-engine",
                                         daemon=True)
         self._thread.start()
@@ -289,8 +291,33 @@ class EngineStart:
             raise self._error
         return self._client
 
+    def start_close(self) -> None:
+        """Begin :meth:`close` in a background thread (e.g. while the figures are drawn).
+
+        :meth:`close` then waits for it and raises what it raised.
+        """
+        if self._closer is None:
+            self._closer = threading.Thread(target=self._close_in_thread,
+                                            name="rins-campaign-engine-close", daemon=True)
+            self._closer.start()
+
+    def _close_in_thread(self) -> None:
+        try:
+            self._close_now()
+        except BaseException as exc:  # handed to the caller of close()
+            self._close_error = exc
+
     def close(self) -> None:
         """Close the client and the local cluster (after the start has finished)."""
+        if self._closer is None:
+            self._close_now()
+            return
+        self._closer.join()
+        if self._close_error is not None:
+            err, self._close_error = self._close_error, None
+            raise err
+
+    def _close_now(self) -> None:
         self._thread.join()
         try:
             if self._client is not None:

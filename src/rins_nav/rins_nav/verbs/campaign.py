@@ -122,33 +122,36 @@ def run(args: argparse.Namespace) -> int:
     bar = Progress("rins campaign", enabled=not args.no_progress, unit="runs")
     created = False
     try:
-        if not args.resume:
-            try:
-                out.mkdir(parents=True, exist_ok=True)
-            except OSError as exc:
-                raise ConfigError(f"--out {out}: cannot create: {exc.strerror}") from None
-            store.create(path, plan, scenario_to_yaml(base, "base scenario of the campaign"))
-            created = True
-        todo = np.nonzero(~store.done_runs(path))[0].tolist()
-        _import_in_background(PAGES_MODULE)
-        result = engine.execute(plan, path, todo, workers=args.workers,
-                                scheduler=args.scheduler, progress=bar.update,
-                                started=started)
-    except BaseException:
+        try:
+            if not args.resume:
+                try:
+                    out.mkdir(parents=True, exist_ok=True)
+                except OSError as exc:
+                    raise ConfigError(f"--out {out}: cannot create: {exc.strerror}") from None
+                store.create(path, plan, scenario_to_yaml(base, "base scenario of the campaign"))
+                created = True
+            todo = np.nonzero(~store.done_runs(path))[0].tolist()
+            _import_in_background(PAGES_MODULE)
+            result = engine.execute(plan, path, todo, workers=args.workers,
+                                    scheduler=args.scheduler, progress=bar.update,
+                                    started=started)
+        except BaseException:
+            bar.close()
+            if not args.resume and (not created or not store.done_runs(path).any()):
+                shutil.rmtree(path, ignore_errors=True)  # nothing worth resuming
+            raise
         bar.close()
-        if not args.resume and (not created or not store.done_runs(path).any()):
-            shutil.rmtree(path, ignore_errors=True)  # nothing worth resuming
-        raise
+        if started is not None:
+            started.start_close()  # the cluster stops while the figures are drawn
+        pages = importlib.import_module(PAGES_MODULE)
+        summary = pages.write_outputs(out, plan, result, computed=len(todo),
+                                      wall_s=time.perf_counter() - t_start)
     finally:
         try:
             if started is not None:
                 started.close()  # under the SIGTERM handler: a TERM now still stops cleanly
         finally:
             signal.signal(signal.SIGTERM, previous)
-    bar.close()
-    pages = importlib.import_module(PAGES_MODULE)
-    summary = pages.write_outputs(out, plan, result, computed=len(todo),
-                                  wall_s=time.perf_counter() - t_start)
     print(pages.final_table_text(summary))
     print(f"rins campaign: {plan.runs} runs x {len(plan.cells)} cells "
           f"({len(todo)} computed, {result['engine']}, {result['workers']} workers) in "

@@ -27,7 +27,6 @@ subdirectory per stack when the bag has several).
 from __future__ import annotations
 
 import argparse
-import signal
 import sys
 import tempfile
 import threading
@@ -36,6 +35,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from rins_nav import interrupt
 from rins_nav.bag.reader import (
     ENCODER_TOPIC,
     IMU_TOPIC,
@@ -199,6 +199,7 @@ def replay_live(bag: Bag, *, rate: float = 1.0, stacks: list[str] | None = None,
                 say(f"no {wait_subscribers} subscriber(s) after {wait_timeout_s:g} s on "
                     f"{', '.join(missing)}; publishing anyway")
                 break
+            interrupt.check()
             time.sleep(0.01)  # polling the graph; nothing is published yet
         counts = dict.fromkeys(topics, 0)
         clock_msg = Clock()
@@ -219,6 +220,7 @@ def replay_live(bag: Bag, *, rate: float = 1.0, stacks: list[str] | None = None,
                 last_clock = t_ns
             pubs[topic].publish(bytes(data))
             counts[topic] += 1
+            interrupt.check()  # a stop the signal handler could not raise where it landed
             result.span_s = (t_ns - t_first) * 1e-9
         result.wall_s = time.monotonic() - wall0
         result.counts = counts
@@ -242,11 +244,6 @@ def replay_live(bag: Bag, *, rate: float = 1.0, stacks: list[str] | None = None,
 
 
 # --- the verb --------------------------------------------------------------------------------
-
-def _interrupt(signum: int, _frame: Any) -> None:
-    """SIGTERM stops a live replay like Ctrl-C."""
-    raise KeyboardInterrupt
-
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Options of ``rins replay``."""
@@ -307,16 +304,11 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError(f"--rate: expected a number >= 0, got {args.rate!r}")
     if args.params is not None and not args.params.is_file():
         raise ConfigError(f"--params {args.params}: no such file")
-    with open_bag(args.bag) as bag:
-        previous = signal.getsignal(signal.SIGTERM)
-        signal.signal(signal.SIGTERM, _interrupt)
-        try:
-            result = replay_live(bag, rate=args.rate, stacks=args.ns, clock=not args.no_clock,
-                                 wait_subscribers=args.wait_subscribers,
-                                 wait_timeout_s=args.wait_timeout, params=args.params,
-                                 host_params=not args.no_param_nodes)
-        finally:
-            signal.signal(signal.SIGTERM, previous)
+    with open_bag(args.bag) as bag, interrupt.stop_on_signals():  # SIGTERM as Ctrl-C
+        result = replay_live(bag, rate=args.rate, stacks=args.ns, clock=not args.no_clock,
+                             wait_subscribers=args.wait_subscribers,
+                             wait_timeout_s=args.wait_timeout, params=args.params,
+                             host_params=not args.no_param_nodes)
     total = sum(n for t, n in result.counts.items() if t != "/clock")
     print(f"rins replay: published {total} messages ({result.span_s:.3f} s recorded) in "
           f"{result.wall_s:.3f} s, all acknowledged {result.ack_s:.3f} s later: "

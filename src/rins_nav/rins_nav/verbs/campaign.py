@@ -15,19 +15,20 @@ from __future__ import annotations
 import argparse
 import importlib
 import shutil
-import signal
 import threading
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
+from rins_nav import interrupt
 from rins_nav.campaign import engine, store
-from rins_nav.campaign.plan import make_plan
+from rins_nav.campaign.plan import CampaignPlan, make_plan
 from rins_nav.verbs import scenario_args
 from rins_nav.verbs.progress import Progress
 from rins_sim.errors import ConfigError
-from rins_sim.world.scenario import load_scenario, scenario_to_yaml
+from rins_sim.world.scenario import Scenario, load_scenario, scenario_to_yaml
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -61,10 +62,6 @@ PAGES_MODULE = "rins_nav.campaign.pages"
 """The figures and pages (matplotlib: about 1.4 s to import), imported while the runs go."""
 
 
-def _interrupt(signum: int, frame: object) -> None:
-    raise KeyboardInterrupt
-
-
 def _import_in_background(module: str) -> None:
     """Start importing ``module`` in a daemon thread.
 
@@ -79,6 +76,44 @@ def _import_in_background(module: str) -> None:
             pass
 
     threading.Thread(target=_load, name=f"import {module}", daemon=True).start()
+
+
+def _compute(args: argparse.Namespace, plan: CampaignPlan, base: Scenario, path: Path,
+             started: engine.EngineStart | None) -> tuple[dict[str, Any], list[int]]:
+    """Create the store (unless resuming) and compute the missing runs.
+
+    Returns the engine's result and the runs computed. An interrupted campaign with nothing
+    done leaves no store.
+    """
+    bar = Progress("rins campaign", enabled=not args.no_progress, unit="runs")
+
+    def progress(done: int, total: int, what: str) -> None:
+        interrupt.check()
+        bar.update(done, total, what)
+
+    created = False
+    try:
+        if not args.resume:
+            try:
+                path.parent.mkdir(parents=True, exist_ok=True)
+            except OSError as exc:
+                raise ConfigError(f"--out {path.parent}: cannot create: {exc.strerror}"
+                                  ) from None
+            store.create(path, plan, scenario_to_yaml(base, "base scenario of the campaign"))
+            created = True
+        todo = np.nonzero(~store.done_runs(path))[0].tolist()
+        _import_in_background(PAGES_MODULE)
+        interrupt.check()
+        result = engine.execute(plan, path, todo, workers=args.workers,
+                                scheduler=args.scheduler, progress=progress, started=started)
+        interrupt.check()
+    except BaseException:
+        bar.close()
+        if not args.resume and (not created or not store.done_runs(path).any()):
+            shutil.rmtree(path, ignore_errors=True)  # nothing worth resuming
+        raise
+    bar.close()
+    return result, todo
 
 
 def run(args: argparse.Namespace) -> int:
@@ -115,43 +150,21 @@ def run(args: argparse.Namespace) -> int:
     elif path.exists():
         raise ConfigError(f"--out {out}: already holds {store.STORE_NAME}; add --resume "
                           "to finish it or choose another directory")
-    previous = signal.signal(signal.SIGTERM, _interrupt)  # SIGTERM stops as Ctrl-C does
-    # the engine starts (cluster, workers' imports and kernels) while the store is created
-    started = (engine.EngineStart(args.workers, args.scheduler, plan.cells)
-               if args.scheduler is not None or args.workers > 0 else None)
-    bar = Progress("rins campaign", enabled=not args.no_progress, unit="runs")
-    created = False
-    try:
+    with interrupt.stop_on_signals():  # SIGTERM stops as Ctrl-C does, cleanly
+        # the engine starts (cluster, workers' imports and kernels) while the store is made
+        started = (engine.EngineStart(args.workers, args.scheduler, plan.cells)
+                   if args.scheduler is not None or args.workers > 0 else None)
         try:
-            if not args.resume:
-                try:
-                    out.mkdir(parents=True, exist_ok=True)
-                except OSError as exc:
-                    raise ConfigError(f"--out {out}: cannot create: {exc.strerror}") from None
-                store.create(path, plan, scenario_to_yaml(base, "base scenario of the campaign"))
-                created = True
-            todo = np.nonzero(~store.done_runs(path))[0].tolist()
-            _import_in_background(PAGES_MODULE)
-            result = engine.execute(plan, path, todo, workers=args.workers,
-                                    scheduler=args.scheduler, progress=bar.update,
-                                    started=started)
-        except BaseException:
-            bar.close()
-            if not args.resume and (not created or not store.done_runs(path).any()):
-                shutil.rmtree(path, ignore_errors=True)  # nothing worth resuming
-            raise
-        bar.close()
-        if started is not None:
-            started.start_close()  # the cluster stops while the figures are drawn
-        pages = importlib.import_module(PAGES_MODULE)
-        summary = pages.write_outputs(out, plan, result, computed=len(todo),
-                                      wall_s=time.perf_counter() - t_start)
-    finally:
-        try:
+            result, todo = _compute(args, plan, base, path, started)
             if started is not None:
-                started.close()  # under the SIGTERM handler: a TERM now still stops cleanly
+                started.start_close()  # the cluster stops while the figures are drawn
+            pages = importlib.import_module(PAGES_MODULE)
+            summary = pages.write_outputs(out, plan, result, computed=len(todo),
+                                          wall_s=time.perf_counter() - t_start)
+            interrupt.check()
         finally:
-            signal.signal(signal.SIGTERM, previous)
+            if started is not None:
+                started.close()  # still under the handlers: a TERM now stops cleanly too
     print(pages.final_table_text(summary))
     print(f"rins campaign: {plan.runs} runs x {len(plan.cells)} cells "
           f"({len(todo)} computed, {result['engine']}, {result['workers']} workers) in "

@@ -166,11 +166,11 @@ def _correlated_by_steps(C_ns, dt, s_gm, tau, K):
 
 
 @pytest.mark.parametrize("s_gm, tau, K", [(2e-5, 1.0, 1e-7), (1e-5, 100.0, 0.0),
-                                          (0.0, 0.0, 3e-7)])
+                                          (0.0, 0.0, 3e-7), (2e-5, 1e-6, 1e-7)])
 def test_correlated_terms_equal_the_step_by_step_covariance(s_gm, tau, K):
     """The closed-form blocks of :func:`_correlated` (no loop over the steps) against the
     9-state covariance propagated one step at a time; ``tau = 1 s`` at ``dt = 0.05 s`` makes
-    :func:`_ar1_sums` use several blocks."""
+    :func:`_ar1_sums` use several blocks, ``tau = 1 us`` a ``phi`` that underflows to 0."""
     from rins_nav.campaign.theory import _correlated
     from rins_sim.world.frames import rotvec_to_dcm
 

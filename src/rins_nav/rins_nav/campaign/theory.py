@@ -131,7 +131,7 @@ def _ar1_sums(x: FloatArray, phi: float) -> FloatArray:
     ----------
     x : ndarray, shape (n, ...)
     phi : float
-        In ``(0, 1]``.
+        In ``[0, 1]``.
 
     Returns
     -------
@@ -139,6 +139,9 @@ def _ar1_sums(x: FloatArray, phi: float) -> FloatArray:
     """
     n = x.shape[0]
     y = np.zeros((n + 1, *x.shape[1:]))
+    if phi < 1e-150:  # a correlation time far below the step: phi y is below rounding
+        y[1:] = x
+        return y
     block = n if phi == 1.0 else max(1, int(40.0 / -math.log(phi)))
     for s in range(0, n, block):
         xb = x[s:s + block]

@@ -18,6 +18,7 @@ def test_a_signal_in_plain_code_raises_at_once_and_the_handlers_come_back():
             signal.raise_signal(signal.SIGTERM)
         assert interrupt.requested()
     assert signal.getsignal(signal.SIGTERM) is before
+    interrupt.check()  # outside a command's handlers a request left over does nothing
     with interrupt.stop_on_signals():  # a new command forgets the old request
         assert not interrupt.requested()
         interrupt.check()

@@ -27,6 +27,7 @@ from contextlib import contextmanager
 from types import FrameType
 
 _REQUESTED = threading.Event()
+_ACTIVE = threading.Event()  # inside stop_on_signals
 
 
 def requested() -> bool:
@@ -35,8 +36,11 @@ def requested() -> bool:
 
 
 def check() -> None:
-    """Raise ``KeyboardInterrupt`` if a signal has asked the command to stop."""
-    if _REQUESTED.is_set():
+    """Raise ``KeyboardInterrupt`` if a signal has asked the command to stop.
+
+    Only inside :func:`stop_on_signals`; outside it (a library call from a test) nothing.
+    """
+    if _ACTIVE.is_set() and _REQUESTED.is_set():
         raise KeyboardInterrupt
 
 
@@ -73,8 +77,10 @@ def stop_on_signals() -> Iterator[None]:
     previous = {signal.SIGTERM: signal.signal(signal.SIGTERM, _handler)}
     if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
         previous[signal.SIGINT] = signal.signal(signal.SIGINT, _handler)
+    _ACTIVE.set()
     try:
         yield
     finally:
+        _ACTIVE.clear()
         for s, h in previous.items():
             signal.signal(s, h)

@@ -59,14 +59,16 @@ def test_a_signal_inside_execd_source_waits_for_the_check():
             interrupt.check()
 
 
-def test_an_ignored_sigint_stays_ignored():
+def test_an_ignored_sigint_stays_ignored_and_a_default_one_is_replaced():
+    """(The suite itself may run with SIGINT ignored, as a background job: both set here.)"""
     before = signal.signal(signal.SIGINT, signal.SIG_IGN)
     try:
         with interrupt.stop_on_signals():
             assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN
             assert signal.getsignal(signal.SIGTERM) is not signal.SIG_DFL
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+        with interrupt.stop_on_signals():
+            assert signal.getsignal(signal.SIGINT) is not signal.default_int_handler
+        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
     finally:
         signal.signal(signal.SIGINT, before)
-    with interrupt.stop_on_signals():
-        assert signal.getsignal(signal.SIGINT) is not before  # the default one is replaced
-    assert signal.getsignal(signal.SIGINT) is before

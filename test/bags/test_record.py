@@ -73,7 +73,10 @@ def test_recorder_stopped_mid_run_keeps_everything_published_before(
     stop(rec, sig)
     with reader.open_bag(out) as bag:
         counts = {t: check_prefix(bag, peer, t, published_before) for t in TOPICS}
-    assert max(counts.values()) - min(counts.values()) <= 1  # rounds are interleaved
+    # The three topics are cut at about the same round: each topic's reader holds what DDS
+    # had delivered to it when the signal came, independently of the others (a spread of
+    # 2 rounds at 1000 rounds/s was seen in CI on two busy cores); 5 rounds is 5 ms.
+    assert max(counts.values()) - min(counts.values()) <= 5, counts
     pub.close()
 
 

@@ -103,7 +103,6 @@ def _compute(args: argparse.Namespace, plan: CampaignPlan, base: Scenario, path:
             created = True
         todo = np.nonzero(~store.done_runs(path))[0].tolist()
         _import_in_background(PAGES_MODULE)
-        interrupt.check()
         result = engine.execute(plan, path, todo, workers=args.workers,
                                 scheduler=args.scheduler, progress=progress, started=started)
         interrupt.check()

@@ -25,7 +25,7 @@ from rins_sim.world.grid import SampleGrid
 from rins_sim.world.scenario import load_scenario
 from rins_sim.world.turntable import turntable_from_config
 from rins_testing import INSTALL, REPO_ROOT, spin_until
-from rins_testing.live import DEFAULT, overlay
+from rins_testing.live import DEFAULT, Background, overlay
 
 URDF_DIR = INSTALL / "rins_sim" / "share" / "rins_sim" / "urdf"
 
@@ -184,3 +184,85 @@ def test_joint_states_drive_the_urdf_to_c_bs(name, ros_context, ros_node, tmp_pa
         np.testing.assert_allclose(C_FRD_FLU @ C_flu_s, C_bs, rtol=0.0, atol=1e-12)
         turned = max(turned, float(np.abs(C_bs - np.eye(3)).max()))
     assert turned > 0.3  # the table did turn (18 deg in 0.5 s)
+
+
+def test_a_rins_navigating_the_joint_states_equals_the_one_navigating_the_encoder(
+        ros_context, ros_node, tmp_path, destroy_later):
+    """The simulated turntable publishes both: a navigation node reading ``joint_states``
+    (``nav.encoder_source: joint_states``, the rins joint names by default) gives the states
+    and errors of the one reading ``encoder``, to the last bit."""
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.parameter import Parameter
+    from rclpy.serialization import deserialize_message
+    from rosgraph_msgs.msg import Clock
+
+    from rins_msgs.msg import NavError, NavState
+    from rins_nav.nodes.nav_node import NavNode
+    from rins_sim.nodes.imu_node import ImuNode
+    from rins_sim.ros.node import output_qos
+
+    shared = {"duration_s": 2.0, "epoch_s": 1000.0, "heading_deg": 30.0,
+              "trajectory": "straight_and_turn", "straight_s": 0.5}
+    table = {"scheme": "two_axis", "axis": "x", "inner_axis": "z", "rate_dps": 36.0,
+             "inner_rate_dps": 10.0, "encoder_rate_hz": 100.0}
+    args = overlay(tmp_path, DEFAULT, {"turntable": {**shared, **table}, "imu": shared,
+                                       "enc/nav": shared,
+                                       "js/nav": {**shared, "encoder_source": "joint_states"}})
+    sim_time = [Parameter("use_sim_time", value=True)]
+    tt = TurntableNode(context=ros_context, cli_args=args, parameter_overrides=sim_time)
+    destroy_later.append(tt)
+    with Background(ros_context, tt):
+        imu = ImuNode(context=ros_context, cli_args=args, parameter_overrides=sim_time)
+    destroy_later.append(imu)
+    navs = {}
+    with Background(ros_context, tt, imu):
+        for ns, source in (("/enc", "reading"), ("/js", "joint_states")):
+            remap = ["-r", f"__ns:={ns}", "-r", "imu/data:=/imu/data", "-r",
+                     "encoder:=/encoder", "-r", "joint_states:=/joint_states", "-r",
+                     "truth:=/truth"]
+            navs[source] = NavNode(context=ros_context, imu_node="/imu",
+                                   turntable_node="/turntable", cli_args=[*args, *remap],
+                                   parameter_overrides=sim_time)
+            assert navs[source].cfg.encoder_source == source
+            destroy_later.append(navs[source])
+    got = {k: {"state": [], "error": []} for k in navs}
+    for source, ns in (("reading", "/enc"), ("joint_states", "/js")):
+        ros_node.create_subscription(NavState, f"{ns}/nav/state", got[source]["state"].append,
+                                     output_qos(), raw=True)
+        ros_node.create_subscription(NavError, f"{ns}/nav/error", got[source]["error"].append,
+                                     output_qos(), raw=True)
+    ex = SingleThreadedExecutor(context=ros_context)
+    for n in (tt, imu, *navs.values(), ros_node):
+        ex.add_node(n)
+    spin_until(ex, lambda: tt.pub_joints.get_subscription_count() == 1
+               and tt.pub.get_subscription_count() == 1
+               and tt.state == "running" and imu.state == "running", 20.0,
+               what=lambda: f"turntable {tt.state}, imu {imu.state}")
+    clock = ros_node.create_publisher(Clock, "/clock", 10)
+    end = Clock()
+    end.clock = rc.to_time(SampleGrid(1000.0, 1.0).epoch_ns + 3 * 10**9)
+    clock.publish(end)
+    rows = 21  # 10 Hz over 2 s, and the initial state
+    spin_until(ex, lambda: all(n.state == "done" for n in navs.values())
+               and all(len(g["error"]) == rows for g in got.values()), 60.0,
+               what=lambda: f"{[n.state for n in navs.values()]} "
+                            f"{ {k: len(g['error']) for k, g in got.items()} }")
+    ex.shutdown()
+    assert navs["joint_states"].core.counters.received["encoder"] == 201
+    assert navs["joint_states"].core.counters.rejected == navs["reading"].core.counters.rejected
+
+    def values(raw, typ):
+        m = deserialize_message(raw, typ)
+        if typ is NavState:
+            o, v = m.orientation, m.velocity_ned
+            return (rc.from_time(m.header.stamp), o.x, o.y, o.z, o.w, v.x, v.y, v.z,
+                    m.latitude, m.longitude, m.height, m.imu_samples)
+        a, v, p = m.attitude_error_ned, m.velocity_error_ned, m.position_error_ned
+        return (rc.from_time(m.header.stamp), a.x, a.y, a.z, v.x, v.y, v.z, p.x, p.y, p.z)
+
+    for key, typ in (("state", NavState), ("error", NavError)):
+        a = sorted(values(x, typ) for x in got["reading"][key])
+        b = sorted(values(x, typ) for x in got["joint_states"][key])
+        assert len(a) == rows and a == b
+    # the table did turn (both axes), so the angles mattered
+    assert abs(values(got["reading"]["state"][-1], NavState)[1]) > 0.0

@@ -92,12 +92,15 @@ class ImuColumns:
         ``linear_acceleration`` (specific force) [m/s^2].
     frame_id : str
         ``header.frame_id`` of the first message.
+    log_ns : ndarray of int64, shape (n,), or None
+        Log (receive) times [ns]: the order a subscriber got the messages in.
     """
 
     t_ns: Int64Array
     omega_is_s: FloatArray
     f_s: FloatArray
     frame_id: str
+    log_ns: Int64Array | None = None
 
 
 @dataclass(frozen=True)
@@ -116,6 +119,8 @@ class EncoderColumns:
         ``axes[i].axis`` of the first message.
     resolution_rad : float
         ``resolution`` of the first message.
+    log_ns : ndarray of int64, shape (m,), or None
+        Log (receive) times [ns].
     """
 
     t_ns: Int64Array
@@ -124,6 +129,50 @@ class EncoderColumns:
     axis_names: tuple[str, ...]
     axis_units: FloatArray
     resolution_rad: float
+    log_ns: Int64Array | None = None
+
+
+@dataclass(frozen=True)
+class JointStateColumns:
+    """A ``sensor_msgs/JointState`` topic, message by message (names may differ).
+
+    Attributes
+    ----------
+    t_ns, log_ns : ndarray of int64, shape (m,)
+        Header stamps and log times [ns].
+    names : list of tuple of str
+        ``name`` of each message.
+    positions, velocities : list of list of float
+        ``position`` [rad] and ``velocity`` [rad/s] of each message (velocities may be
+        empty).
+    """
+
+    t_ns: Int64Array
+    log_ns: Int64Array
+    names: list[tuple[str, ...]]
+    positions: list[list[float]]
+    velocities: list[list[float]]
+
+
+@dataclass(frozen=True)
+class FixColumns:
+    """A ``sensor_msgs/NavSatFix`` topic.
+
+    Attributes
+    ----------
+    t_ns, log_ns : ndarray of int64, shape (m,)
+    status : ndarray of int8, shape (m,)
+        ``status.status`` (``STATUS_FIX`` = 0 and better are fixes).
+    lat_rad, lon_rad, h_m : ndarray, shape (m,)
+        WGS-84 latitude, longitude and ellipsoidal height (``altitude``).
+    """
+
+    t_ns: Int64Array
+    log_ns: Int64Array
+    status: NDArray[np.int8]
+    lat_rad: FloatArray
+    lon_rad: FloatArray
+    h_m: FloatArray
 
 
 @dataclass(frozen=True)
@@ -138,11 +187,15 @@ class PoseColumns:
         Position in the header's frame [m].
     q_xyzw : ndarray, shape (m, 4)
         Orientation, ROS field order x, y, z, w.
+    v_child : ndarray, shape (m, 3), or None
+        ``twist.twist.linear`` of an Odometry, in its ``child_frame_id`` (REP 105: the body)
+        [m/s]; None for a PoseStamped.
     """
 
     t_ns: Int64Array
     p: FloatArray
     q_xyzw: FloatArray
+    v_child: FloatArray | None = None
 
 
 @dataclass(frozen=True)
@@ -339,6 +392,13 @@ class Bag:
         if info.count == 0:
             raise BagError(f"{self.path}: topic {topic} has no messages")
         return info
+
+    def offered_qos(self, topic: str) -> tuple[list[Any], str]:
+        """The offered QoS profiles stored for a topic and its type hash (``""``: none)."""
+        for c in self._reader.connections:
+            if c.topic == topic:
+                return list(getattr(c.ext, "offered_qos_profiles", []) or []), c.digest or ""
+        raise BagError(f"{self.path}: topic {topic} is missing")
 
     def _connections(self, topics: Sequence[str]) -> list[Connection]:
         return [c for c in self._reader.connections if c.topic in topics]
@@ -885,7 +945,8 @@ def read_imu(bag: Bag, topic: str = "/" + IMU_TOPIC, data: TopicData | None = No
     """
     cols, first = _columns(bag, topic, _IMU_PATHS, STREAM_TYPES[IMU_TOPIC], data)
     return ImuColumns(t_ns=_stamps(cols), omega_is_s=_vec(cols, "angular_velocity"),
-                      f_s=_vec(cols, "linear_acceleration"), frame_id=first.header.frame_id)
+                      f_s=_vec(cols, "linear_acceleration"), frame_id=first.header.frame_id,
+                      log_ns=cols["log_time_ns"])
 
 
 def read_encoder(bag: Bag, topic: str = "/" + ENCODER_TOPIC, data: TopicData | None = None
@@ -918,7 +979,57 @@ def read_encoder(bag: Bag, topic: str = "/" + ENCODER_TOPIC, data: TopicData | N
     units = np.array([[a.axis.x, a.axis.y, a.axis.z] for a in first.axes], dtype=float)
     return EncoderColumns(t_ns=_stamps(cols), angles_rad=angles, rates_rps=rates,
                           axis_names=tuple(a.name for a in first.axes), axis_units=units,
-                          resolution_rad=float(first.resolution))
+                          resolution_rad=float(first.resolution), log_ns=datas.log_time_ns)
+
+
+JOINT_STATE_TYPE = "sensor_msgs/msg/JointState"
+FIX_TYPE = "sensor_msgs/msg/NavSatFix"
+
+
+def read_joint_states(bag: Bag, topic: str) -> JointStateColumns:
+    """A ``sensor_msgs/JointState`` topic, decoded message by message.
+
+    Raises
+    ------
+    BagError
+        If the topic is missing, of another type, empty, or damaged.
+    """
+    bag.require(topic, JOINT_STATE_TYPE)
+    data = bag.topic_data([topic])[topic]
+    t_ns = np.empty(len(data), dtype=np.int64)
+    names: list[tuple[str, ...]] = []
+    pos: list[list[float]] = []
+    vel: list[list[float]] = []
+    for i, raw in enumerate(data.as_bytes()):
+        msg = bag.deserialize(topic, raw)
+        t_ns[i] = int(msg.header.stamp.sec) * 1_000_000_000 + int(msg.header.stamp.nanosec)
+        names.append(tuple(msg.name))
+        pos.append(np.asarray(msg.position, dtype=float).tolist())
+        vel.append(np.asarray(msg.velocity, dtype=float).tolist())
+    return JointStateColumns(t_ns=t_ns, log_ns=data.log_time_ns, names=names, positions=pos,
+                             velocities=vel)
+
+
+def read_fixes(bag: Bag, topic: str) -> FixColumns:
+    """A ``sensor_msgs/NavSatFix`` topic.
+
+    Raises
+    ------
+    BagError
+        If the topic is missing, of another type, empty, or damaged.
+    """
+    paths = ["header.stamp.sec", "header.stamp.nanosec", "status.status", "latitude",
+             "longitude", "altitude"]
+    cols, _ = _columns(bag, topic, paths, FIX_TYPE, None)
+    return FixColumns(t_ns=_stamps(cols), log_ns=cols["log_time_ns"],
+                      status=cols["status.status"].astype(np.int8),
+                      lat_rad=np.radians(cols["latitude"]), lon_rad=np.radians(cols["longitude"]),
+                      h_m=np.asarray(cols["altitude"], dtype=float))
+
+
+def topics_of_type(bag: Bag, *msgtypes: str) -> list[str]:
+    """The bag's topics of some types, in metadata order."""
+    return [t for t, info in bag.topics.items() if info.msgtype in msgtypes]
 
 
 def read_truth(bag: Bag, topic: str = "/" + TRUTH_TOPIC, data: TopicData | None = None
@@ -961,9 +1072,13 @@ def read_poses(bag: Bag, topic: str) -> PoseColumns:
     paths = ["header.stamp.sec", "header.stamp.nanosec",
              *(f"{pose}.position.{c}" for c in "xyz"),
              *(f"{pose}.orientation.{c}" for c in "xyzw")]
+    odom = msgtype == "nav_msgs/msg/Odometry"
+    if odom:
+        paths += [f"twist.twist.linear.{c}" for c in "xyz"]
     cols, _ = _columns(bag, topic, paths, msgtype, None)
     return PoseColumns(t_ns=_stamps(cols), p=_vec(cols, f"{pose}.position"),
-                       q_xyzw=_vec(cols, f"{pose}.orientation", "xyzw"))
+                       q_xyzw=_vec(cols, f"{pose}.orientation", "xyzw"),
+                       v_child=_vec(cols, "twist.twist.linear") if odom else None)
 
 
 def read_streams(bag: Bag | str | Path, namespace: str = "", *, truth: bool = True

@@ -30,6 +30,7 @@ import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -41,6 +42,7 @@ from rins_nav.bag.reader import (
     choose_stacks,
     open_bag,
     read_streams,
+    stack_namespaces,
     topic_in,
 )
 from rins_nav.core import offline
@@ -333,27 +335,102 @@ def stack_scenario(bag: Bag, namespace: str, overrides: Sequence[str],
     return bag.scenario(overrides, namespace)
 
 
+@dataclass(frozen=True)
+class RecordingOptions:
+    """What ``rins replay --offline`` reads of a recording (:mod:`rins_nav.bag.recording`).
+
+    Attributes
+    ----------
+    imu, encoder, fix, reference : str or None
+        ``--imu-topic``, ``--encoder-topic``, ``--fix-topic``, ``--reference``.
+    reference_origin : (lat_deg, lon_deg, h_m) or None
+        ``--reference-origin``.
+    bag_out : callable or None
+        ``bag_out(bag, scenario)`` -> a sink with ``rows(rows)`` and ``close()`` (``--bag-out``,
+        :class:`rins_nav.live.bag_out.SolutionBag`).
+    """
+
+    imu: str | None = None
+    encoder: str | None = None
+    fix: str | None = None
+    reference: str | None = None
+    reference_origin: tuple[float, float, float] | None = None
+    bag_out: Any = None
+
+    @property
+    def given(self) -> list[str]:
+        """The options given (named for a refusal on a bag of rins runs)."""
+        names = (("--imu-topic", self.imu), ("--encoder-topic", self.encoder),
+                 ("--fix-topic", self.fix), ("--reference", self.reference),
+                 ("--reference-origin", self.reference_origin), ("--bag-out", self.bag_out))
+        return [n for n, v in names if v is not None]
+
+
+def _root_scenario(bag: Bag, overrides: Sequence[str], params: Path | None
+                   ) -> Scenario | None:
+    """The scenario of a whole bag (``--params`` or the stored one).
+
+    None if it has none, or it is a file of several stacks (the stacks of a rins run).
+    """
+    try:
+        if params is not None:
+            return load_scenario(params, overrides)
+        if bag.scenario_yaml is None:
+            return None
+        return bag.scenario(overrides)
+    except ConfigError:
+        if stack_namespaces(bag) and any(n for n in stack_namespaces(bag)):
+            return None  # per-stack keys: the stacks' own scenarios decide
+        raise
+
+
 def renavigate_bag(path: str | Path, out: str | Path, *, overrides: Sequence[str] = (),
                    params: Path | None = None, stacks: list[str] | None = None,
-                   quiet: bool = False) -> dict[str, OfflineResult]:
-    """``rins replay --offline``: navigate every (or the chosen) stack of a bag; write files.
+                   quiet: bool = False, recording: RecordingOptions | None = None
+                   ) -> dict[str, Any]:
+    """``rins replay --offline``: navigate a bag; write the files.
+
+    A bag whose parameters navigate measured stamps (``nav.time_base: stamps``: a recording
+    of a driver, any rosbag2 bag) goes to :func:`renavigate_recording`; a bag of rins runs
+    (its stored scenario, or ``--params``, on the sample grid) is re-navigated stack by
+    stack against its recorded truth.
 
     Returns
     -------
-    dict of str to OfflineResult
-        By namespace.
+    dict of str to OfflineResult or RecordingResult
+        By namespace (``""`` for a recording).
 
     Raises
     ------
     BagError, ConfigError
     """
+    from rins_nav.bag import recording as rec_mod
+
     check_overrides(overrides)
-    results: dict[str, OfflineResult] = {}
+    results: dict[str, Any] = {}
     out = Path(out)
     if out.exists() and not out.is_dir():
         raise ConfigError(f"--out {out}: exists and is not a directory")
     t0 = time.perf_counter()
+    opts = recording or RecordingOptions()
     with open_bag(path) as bag:
+        root = _root_scenario(bag, overrides, params)
+        if root is not None and rec_mod.is_recording_scenario(root):
+            if stacks:
+                raise ConfigError("--ns is for bags of rins runs (stacks in namespaces); a "
+                                  "recording is chosen by --imu-topic")
+            results[""] = renavigate_recording(bag, root, out, opts, params=params,
+                                               quiet=quiet)
+            return results
+        if opts.given:
+            raise ConfigError(f"{opts.given[0]} is for recordings navigated with the hardware "
+                              "parameters (nav.time_base 'stamps'); this bag is re-navigated "
+                              "as a rins run on its sample grid")
+        if root is None and bag.scenario_yaml is None and params is None:
+            raise BagError(f"{bag.path}: no scenario stored with the bag, so it is not a "
+                           "recording of a rins run: navigate it with the hardware parameters "
+                           "(--params FILE with nav.time_base 'stamps', nav.config_source "
+                           "'parameters', nav.initial_state 'parameters'; docs/hardware.md)")
         chosen = choose_stacks(bag, stacks)
         for ns in chosen:
             scenario = stack_scenario(bag, ns, overrides, params)
@@ -380,3 +457,66 @@ def renavigate_bag(path: str | Path, out: str | Path, *, overrides: Sequence[str
         print(f"rins replay: {len(results)} stacks in {time.perf_counter() - t0:.2f} s",
               file=sys.stderr)
     return results
+
+
+def renavigate_recording(bag: Bag, scenario: Scenario, out: Path, opts: RecordingOptions, *,
+                         params: Path | None = None, quiet: bool = False) -> Any:
+    """Navigate a recording with the hardware parameters; write the files into ``out``.
+
+    :mod:`rins_nav.bag.recording`: ``solution.csv``, ``summary.json`` (and ``filter.csv``,
+    ``errors.csv``, the ``--bag-out`` bag).
+
+    Returns
+    -------
+    RecordingResult
+
+    Raises
+    ------
+    BagError, ConfigError
+    """
+    from rins_nav.bag import recording as rec_mod
+
+    rec_mod.check_recording_scenario(scenario)
+    t1 = time.perf_counter()
+    topics = rec_mod.choose_topics(bag, scenario, imu=opts.imu, encoder=opts.encoder,
+                                   fix=opts.fix, reference=opts.reference)
+    data = rec_mod.read_recording(bag, scenario, topics, opts.reference_origin)
+    t_read = time.perf_counter() - t1
+    say = (lambda m: None) if quiet else (
+        lambda m: print(f"rins replay: {m}", file=sys.stderr, flush=True))
+    if topics.other_imu:
+        say(f"navigating {topics.imu}; the bag's other IMU topics are not: "
+            f"{', '.join(topics.other_imu)}")
+    sink = opts.bag_out(bag, scenario) if opts.bag_out is not None else None
+    files = rec_mod.RecordingOutputs(out, scenario, data)
+
+    def on_rows(rows: Any) -> None:
+        files.rows(rows)
+        if sink is not None:
+            sink.rows(rows)
+
+    try:
+        res = rec_mod.navigate_recording(scenario, data, on_rows, files.error_rows)
+    finally:
+        bag_path = sink.close() if sink is not None else None
+    res.timing_s["reading"] = t_read
+    for w in res.warnings:
+        say(f"warning: {w}")
+    source = {"bag": str(bag.path), "storage": bag.storage, "imu_topic": topics.imu,
+              "encoder_topic": topics.encoder, "fix_topic": topics.fix,
+              "reference": topics.reference, "params": str(params) if params else None,
+              "bag_out": str(bag_path) if bag_path else None}
+    p_sum = files.close(res, source)
+    c = res.core.counters
+    fin = res.final
+    where = ""
+    if fin is not None and len(fin):
+        where = (f"; final {np.rad2deg(fin.lat_rad[0]):.7f} deg, "
+                 f"{np.rad2deg(fin.lon_rad[0]):.7f} deg, {fin.h_m[0]:.2f} m")
+    rej = sum(c.rejected.values())
+    say(f"{topics.imu}: {scenario.nav.mode}, {c.integrated} of {data.imu.t_ns.shape[0]} IMU "
+        f"samples integrated ({rej} rejected, {c.gaps['imu']} missing) in "
+        f"{time.perf_counter() - t1:.2f} s{where}; wrote {res.rows} rows to "
+        f"{out / rec_mod.SOLUTION_FILE} and {p_sum}"
+        + (f", the bag {bag_path}" if bag_path else ""))
+    return res

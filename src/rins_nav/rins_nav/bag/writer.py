@@ -254,7 +254,8 @@ class BagWriter:
         """Topic -> message type of the topics added so far."""
         return {t: c.msgtype for t, c in self._connections.items()}
 
-    def add_topic(self, topic: str, msgtype: str, qos: Sequence[Qos] = (SAMPLE_QOS,)) -> None:
+    def add_topic(self, topic: str, msgtype: str, qos: Sequence[Qos] = (SAMPLE_QOS,),
+                  msgdef: str | None = None, rihs01: str | None = None) -> None:
         """Add a topic, with the complete definition of its type.
 
         Parameters
@@ -266,6 +267,9 @@ class BagWriter:
         qos : sequence of Qos
             Offered QoS profiles stored for the topic (``ros2 bag play`` publishes with
             them); default reliable, volatile, keep all.
+        msgdef, rihs01 : str, optional
+            The complete ``ros2msg`` definition and type hash (a type this installation does
+            not have: copied from another bag); default the installed type's.
 
         Raises
         ------
@@ -280,8 +284,9 @@ class BagWriter:
         if not self._open:
             self.open()
         self._connections[topic] = self._writer.add_connection(
-            topic, msgtype, msgdef=types.message_definition(msgtype),
-            rihs01=types.type_hash(msgtype), offered_qos_profiles=list(qos))
+            topic, msgtype, msgdef=msgdef or types.message_definition(msgtype),
+            rihs01=(rihs01 or "") if msgdef else types.type_hash(msgtype),
+            offered_qos_profiles=list(qos))
         self.counts[topic] = 0
 
     def write(self, topic: str, t_ns: int, data: bytes | memoryview) -> None:

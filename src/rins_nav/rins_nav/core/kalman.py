@@ -370,6 +370,10 @@ class FilterSummary:
     fix_dropped: int = 0
     velocity: int = 0
     aligned_at_s: float | None = None
+    aligned_C_nb: FloatArray | None = None
+    """The body attitude the coarse alignment gave (``nav.align_s``)."""
+    aligned_P_psi: FloatArray | None = None
+    """The covariance of its attitude error ``psi`` [rad^2], shape (3, 3)."""
 
 
 class ErrorStateFilter:
@@ -529,6 +533,8 @@ class ErrorStateFilter:
         p[:, DV] = 0.0
         p[3, 3] = p[4, 4] = p[5, 5] = max(self.cfg.zupt_sigma_mps, 1e-3) ** 2
         self._zero_fixed()
+        self.summary.aligned_C_nb = c_nb.copy()
+        self.summary.aligned_P_psi = p[PSI, PSI].copy()
 
     def _propagate(self, st: NavStates, at: int, dt: float) -> None:
         if not self._buf:

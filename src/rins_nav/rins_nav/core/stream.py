@@ -55,6 +55,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from rins_nav.core.inputs import ImuFrame, JointMap, StartCheck
 from rins_nav.core.kalman import Aiding, ErrorStateFilter, FilterConfig
 from rins_nav.core.mechanization import Navigator, TableMemo, interpolate_encoder, table_axes
 from rins_nav.core.nav_errors import NavErrors, nav_errors
@@ -62,7 +63,7 @@ from rins_sim.errors import ConfigError
 from rins_sim.world import frames
 from rins_sim.world.earth import EarthModel
 from rins_sim.world.grid import SampleGrid
-from rins_sim.world.scenario import Scenario
+from rins_sim.world.scenario import Scenario, table_joint_names
 
 FloatArray = NDArray[np.float64]
 Int64Array = NDArray[np.int64]
@@ -157,6 +158,14 @@ class StreamConfig:
     aiding : Aiding or None
         The filter's simulated measurement sources (fixes from a topic are pushed with
         :meth:`StreamNavigator.push_fix`).
+    imu_axes : str
+        ``nav.imu_axes``: how the messages' axes map onto S (:mod:`rins_nav.core.inputs`).
+    imu_mounting_rpy_deg : tuple of float
+        ``nav.imu_mounting_rpy_deg``: the IMU's mounting rotation in B [deg].
+    encoder_source : {"reading", "joint_states"}
+        ``nav.encoder_source``: where a RINS takes the table angles.
+    table_joint_names : tuple of str
+        The table's joints in ``sensor_msgs/JointState``, outer to inner.
     """
 
     mode: str
@@ -180,6 +189,10 @@ class StreamConfig:
     vertical: dict[str, Any] = field(default_factory=dict)
     filter: FilterConfig | None = None
     aiding: Aiding | None = None
+    imu_axes: str = "frd"
+    imu_mounting_rpy_deg: tuple[float, ...] = (0.0, 0.0, 0.0)
+    encoder_source: str = "reading"
+    table_joint_names: tuple[str, ...] = ()
 
     @property
     def rins(self) -> bool:
@@ -271,7 +284,11 @@ class StreamConfig:
             sculling_correction=nv.sculling_correction, output_rate_hz=nv.output_rate_hz,
             max_wait_s=nv.max_wait_s, max_encoder_gap_s=nv.max_encoder_gap_s,
             sensor_frame_id=sc.world.sensor_frame_id, body_frame_id=sc.world.body_frame_id,
-            vertical=vert, filter=filt, aiding=aiding)
+            vertical=vert, filter=filt, aiding=aiding, imu_axes=nv.imu_axes,
+            imu_mounting_rpy_deg=tuple(nv.imu_mounting_rpy_deg),
+            encoder_source=nv.encoder_source,
+            table_joint_names=table_joint_names(sc, int(units.shape[0]))
+            if nv.mode == "rins" and units.shape[0] in (1, 2) else ())
 
     def output_indices(self) -> Int64Array:
         """Grid indices of the output rows: ``round(j imu_rate / output_rate)``, j >= 0."""
@@ -590,6 +607,11 @@ class StreamNavigator:
         self.latencies_ns = _Ring(LATENCY_KEEP)
         self.filter: ErrorStateFilter | None = None
         self._fixes: list[tuple[int, float, float, float]] = []  # stamp [ns] order
+        # real devices (rins_nav.core.inputs): axes and mounting, joint states, start check
+        self.imu_frame = ImuFrame(cfg.imu_axes, cfg.imu_mounting_rpy_deg)
+        self._joints = JointMap(cfg.table_joint_names)
+        self.start_check = StartCheck(cfg.imu_axes, cfg.axis_units if cfg.rins
+                                      else np.zeros((0, 3)))
         if not cfg.rins and self.grid:
             self._start(np.zeros(0), None)
 
@@ -626,6 +648,7 @@ class StreamNavigator:
                                 f"{self.cfg.sensor_frame_id!r}")
         if not _finite(omega_is_s, f_s):
             return self._reject("non_finite", f"IMU sample stamped {stamp_ns} ns")
+        omega_is_s, f_s = self.imu_frame.sample(omega_is_s, f_s)
         if self.grid:
             k = self.imu_grid.index(stamp_ns)
             if k is None:
@@ -693,6 +716,7 @@ class StreamNavigator:
         f = np.ascontiguousarray(f_s, dtype=float).reshape(-1, 3)
         if not (np.all(np.isfinite(w)) and np.all(np.isfinite(f))):
             raise ValueError("IMU block with non-finite values")
+        w, f = self.imu_frame.block(w, f)
         self.counters.received["imu"] += int(k.shape[0])
         self._ready_key.append(k)
         self._ready_t.append(k * self.dt)
@@ -794,6 +818,23 @@ class StreamNavigator:
         self._e_front_ns = int(stamp_ns)
         self._accept_encoder(None, angles_rad, rates_rps, int(stamp_ns))
         return None
+
+    def push_joint_state(self, stamp_ns: int, names: Sequence[str],
+                         positions: Sequence[float], velocities: Sequence[float]
+                         ) -> Reject | None:
+        """Take one ``sensor_msgs/JointState`` (``nav.encoder_source: joint_states``).
+
+        The table's joints (``nav.table_joint_names``) are picked by name and pushed as an
+        encoder reading (:class:`rins_nav.core.inputs.JointMap`).
+        """
+        if not self.cfg.rins:
+            self.counters.received["encoder"] += 1
+            return None
+        got = self._joints.reading(stamp_ns, names, positions, velocities)
+        if isinstance(got[0], str):
+            self.counters.received["encoder"] += 1
+            return self._reject(*got)  # type: ignore[arg-type]
+        return self.push_encoder(stamp_ns, got[0], got[1])  # type: ignore[arg-type]
 
     def push_encoder_block(self, t_rel_s: FloatArray, angles_rad: FloatArray,
                            rates_rps: FloatArray) -> None:
@@ -1080,6 +1121,8 @@ class StreamNavigator:
             ang, rat = self._encoder_at(t)
             self._track.drop_before(int(np.searchsorted(self._track.t, t[-1], side="right"))
                                     - 2)
+        if not self.start_check.done:
+            self.start_check.add(t, f, ang)
         snap = est = cov = None
         # grid: the output rows are known from the indices; without a filter the navigator
         # writes the solution at those samples only (``at``: positions in ``states``)

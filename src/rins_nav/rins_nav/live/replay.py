@@ -46,6 +46,7 @@ from rins_nav.bag.reader import (
     open_bag,
     topic_in,
 )
+from rins_nav.bag.trajectory import _origin as origin_arg
 from rins_nav.verbs import paths
 from rins_sim.errors import ConfigError
 from rins_sim.ros import env as ros_env  # noqa: F401  (LOCALHOST discovery before rclpy starts)
@@ -261,6 +262,25 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="scenario file to use instead of the one stored in the bag")
     parser.add_argument("--ns", action="append", default=None, metavar="NAMESPACE",
                         help="replay only this stack (/, /cins, /rins; repeatable)")
+    rec = parser.add_argument_group(
+        "offline, a recording with the hardware parameters (nav.time_base: stamps; "
+        "docs/hardware.md)")
+    rec.add_argument("--imu-topic", metavar="TOPIC",
+                     help="the sensor_msgs/Imu topic to navigate (default: the bag's only one)")
+    rec.add_argument("--encoder-topic", metavar="TOPIC",
+                     help="the table's EncoderReading or JointState topic (nav.mode rins; "
+                          "default: the only one of nav.encoder_source's type)")
+    rec.add_argument("--fix-topic", metavar="TOPIC",
+                     help="sensor_msgs/NavSatFix fixes for the filter (nav.fix_source topic; "
+                          "default: the only one)")
+    rec.add_argument("--reference", metavar="TOPIC",
+                     help="a reference solution (nav_msgs/Odometry, geometry_msgs/PoseStamped "
+                          "or sensor_msgs/NavSatFix): errors.csv")
+    rec.add_argument("--reference-origin", type=origin_arg, metavar="LAT_DEG,LON_DEG,H_M",
+                     help="origin of an Odometry/PoseStamped reference's local ENU frame "
+                          "(default: nav.initial_latitude_deg, _longitude_deg, _height_m)")
+    rec.add_argument("--bag-out", type=paths.path_arg, metavar="DIR2",
+                     help="also write the input bag plus nav/state, nav/odometry, nav/fix")
     parser.add_argument("--rate", type=float, default=1.0, metavar="R",
                         help="live: speed-up of the recorded timing (default 1.0; 0 = as fast "
                              "as the subscribers take the data)")
@@ -286,14 +306,29 @@ def run(args: argparse.Namespace) -> int:
         if args.out is None:
             raise ConfigError("--offline needs --out DIR (where summary.json and errors.csv "
                               "go)")
-        from rins_nav.bag.renav import renavigate_bag
+        from rins_nav.bag.renav import RecordingOptions, renavigate_bag
 
         if args.params is not None:
             paths.input_file(args.params, "--params")
         paths.output_dir(args.out, "--out")
+        bag_out = None
+        if args.bag_out is not None:
+            paths.new_dir(args.bag_out, "--bag-out")
+
+            def bag_out(bag, scenario):  # noqa: ANN001, ANN202
+                from rins_nav.live.bag_out import SolutionBag
+
+                return SolutionBag(args.bag_out, bag, scenario)
+        opts = RecordingOptions(imu=args.imu_topic, encoder=args.encoder_topic,
+                                fix=args.fix_topic, reference=args.reference,
+                                reference_origin=args.reference_origin, bag_out=bag_out)
         renavigate_bag(args.bag, args.out, overrides=args.overrides, params=args.params,
-                       stacks=args.ns)
+                       stacks=args.ns, recording=opts)
         return 0
+    for name in ("imu_topic", "encoder_topic", "fix_topic", "reference", "reference_origin",
+                 "bag_out"):
+        if getattr(args, name) is not None:
+            raise ConfigError(f"--{name.replace('_', '-')} is for --offline")
     if args.out is not None:
         raise ConfigError("--out is for --offline; a live replay publishes, the navigation "
                           "node writes the results")

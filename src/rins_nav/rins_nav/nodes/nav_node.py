@@ -32,7 +32,7 @@ from typing import Any
 
 import numpy as np
 from rclpy.node import Node
-from sensor_msgs.msg import Imu, NavSatFix, NavSatStatus
+from sensor_msgs.msg import Imu, JointState, NavSatFix, NavSatStatus
 
 from rins_msgs.msg import EncoderReading, FilterState, NavError, NavState
 from rins_nav.core.mechanization import Navigator
@@ -48,6 +48,8 @@ from rins_sim.world.imu_model import NoiseModel
 
 __all__ = ["REJECT_KINDS", "NavNode", "main"]
 
+JOINT_STATES_TOPIC = "joint_states"
+"""The table as ``sensor_msgs/JointState`` (``nav.encoder_source: joint_states``)."""
 FIX_INPUT_TOPIC = "gnss/fix"
 """Position fixes for the filter (``sensor_msgs/NavSatFix``; ``nav.fix_source: topic``)."""
 
@@ -107,6 +109,7 @@ class NavNode(Node):
         self.final_error: NavError | None = None
         self._last_poll_ns = 0
         self._hole_note = ""
+        self._start_warned = False
 
         noise = NoiseModel.from_config(sc.imu) if peers else None
         cov = rc.imu_covariances(noise, 1.0 / cfg.imu_rate_hz) if noise else ([0.0] * 9,) * 2
@@ -125,7 +128,9 @@ class NavNode(Node):
             ini.lat_rad, ini.lon_rad, ini.h_m, sc.nav.odom_frame_id, sc.world.body_frame_id,
             sc.nav.fix_frame_id), out_qos)
         self.create_subscription(Imu, "imu/data", self._on_imu, qos, raw=True)
-        if cfg.rins:
+        if cfg.rins and cfg.encoder_source == "joint_states":
+            self.create_subscription(JointState, JOINT_STATES_TOPIC, self._on_joint_state, qos)
+        elif cfg.rins:
             self.create_subscription(EncoderReading, "encoder", self._on_encoder, qos,
                                      raw=True)
         self.create_subscription(NavState, "truth", self._on_truth, qos, raw=True)
@@ -134,8 +139,10 @@ class NavNode(Node):
             if cfg.filter.fix_every and cfg.filter.fix_source == "topic":
                 self.create_subscription(NavSatFix, FIX_INPUT_TOPIC, self._on_fix, qos)
         expected = {"imu/data": cfg.imu_rate_hz}
+        self._enc_name = JOINT_STATES_TOPIC if cfg.encoder_source == "joint_states" \
+            else "encoder"
         if cfg.rins:
-            expected["encoder"] = cfg.encoder_rate_hz
+            expected[self._enc_name] = cfg.encoder_rate_hz
         if self.core.grid:  # a simulation: the truth at every imu.truth_every-th IMU stamp
             expected["truth"] = cfg.imu_rate_hz / (sc.imu.truth_every if peers else 1)
         self.health = InputHealth(expected, sc.nav.health_window_s,
@@ -214,6 +221,12 @@ class NavNode(Node):
                                                          msg.child_frame_id), units)
         self._after_push(r, ros_node.monotonic_ns())
 
+    def _on_joint_state(self, msg: JointState) -> None:
+        """The table from ``sensor_msgs/JointState`` (``nav.encoder_source: joint_states``)."""
+        r = self.core.push_joint_state(rc.from_time(msg.header.stamp), msg.name,
+                                       msg.position, msg.velocity)
+        self._after_push(r, ros_node.monotonic_ns())
+
     def _on_truth(self, data: bytes) -> None:
         v = self.state_codec.decode(data)
         if v is not None:
@@ -248,6 +261,10 @@ class NavNode(Node):
         if note and note != self._hole_note:
             self._hole_note = note
             self.get_logger().warning(note)
+        if self.core.start_check.note and not self._start_warned:
+            self._start_warned = True
+            self.get_logger().warning(self.core.start_check.note)
+            self.diagnostics.publish()
         self._publish()
 
     def _on_fix(self, msg: NavSatFix) -> None:
@@ -312,12 +329,12 @@ class NavNode(Node):
         n = self.cfg.n_imu
         return self.health.update(
             ros_node.monotonic_ns(), self.get_clock().now().nanoseconds,
-            {"imu/data": c.received["imu"], "encoder": c.received["encoder"],
+            {"imu/data": c.received["imu"], self._enc_name: c.received["encoder"],
              "truth": c.received["truth"]}, self.rejects.counts,
             finished={"imu/data": done or (n is not None and core.last_key >= n),
-                      "encoder": done or core.encoder_complete,
+                      self._enc_name: done or core.encoder_complete,
                       "truth": done or (n is not None and core.truth_max >= n)},
-            fault=fault, state=self.state)
+            fault=fault, state=self.state, warning=core.start_check.note)
 
     def _diag_values(self) -> dict[str, Any]:
         c = self.core.counters

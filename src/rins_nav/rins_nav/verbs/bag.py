@@ -17,6 +17,7 @@ COMMANDS: dict[str, str] = {
     "recover": "rins_nav.bag.recover",
     "export": "rins_nav.bag.export",
     "trajectory": "rins_nav.bag.trajectory",
+    "import": "rins_nav.bag.import_log",
 }
 
 

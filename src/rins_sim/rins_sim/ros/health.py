@@ -77,7 +77,7 @@ class InputHealth:
     def update(self, wall_ns: int, ros_ns: int, received: Mapping[str, int],
                rejected: Mapping[str, int] | None = None,
                finished: Mapping[str, bool] | None = None, fault: str = "",
-               state: str = "running") -> tuple[int, str]:
+               state: str = "running", warning: str = "") -> tuple[int, str]:
         """Sample the counters now; return ``(level, message)``.
 
         Parameters
@@ -96,6 +96,9 @@ class InputHealth:
             Non-empty: a fault of the node (ERROR with this message).
         state : str
             The node's state, the message when all is well.
+        warning : str
+            Non-empty: a standing warning of the node (WARN with this message, e.g. the
+            start-up plausibility check of its IMU samples).
         """
         recv = {name: int(received.get(name, 0)) for name in self.expected_hz}
         rej = {k: int(v) for k, v in (rejected or {}).items()}
@@ -114,6 +117,8 @@ class InputHealth:
         issues: list[tuple[int, str]] = []
         if fault:
             issues.append((ERROR, fault))
+        if warning:
+            issues.append((WARN, warning))
         rates = []
         self.rates_hz = {}
         for name, hz in self.expected_hz.items():

@@ -248,3 +248,63 @@ def small_angle_error(C_true: ArrayLike, C_est: ArrayLike) -> FloatArray:
     C_true = np.asarray(C_true, dtype=float)
     C_est = np.asarray(C_est, dtype=float)
     return dcm_to_rotvec(C_est @ np.swapaxes(C_true, -1, -2))
+
+
+AXES_NAMES: dict[str, str] = {"frd": "x,y,z", "flu": "x,-y,-z", "rfu": "y,x,-z"}
+"""Named IMU axes (``nav.imu_axes``) and their signed permutations: ``frd`` the sensor frame
+S itself (forward, right, down), ``flu`` REP 103 (forward, left, up: most ROS drivers),
+``rfu`` right, forward, up."""
+
+
+def axes_map(spec: str) -> tuple[tuple[int, int, int], tuple[float, float, float]]:
+    """How a device's x, y, z map onto the sensor frame S (``nav.imu_axes``).
+
+    Parameters
+    ----------
+    spec : str
+        A name of :data:`AXES_NAMES`, or a signed permutation ``"a,b,c"``: the device
+        component (``x``, ``y``, ``z``, each optionally ``-``) that is S's x, y and z, e.g.
+        ``y,x,-z`` (S forward = device y, S right = device x, S down = minus device z).
+
+    Returns
+    -------
+    perm : tuple of int
+        ``v_s[i] = sign[i] * v_device[perm[i]]``.
+    sign : tuple of float
+        ``+1.0`` or ``-1.0`` each.
+
+    Raises
+    ------
+    ValueError
+        For anything else, naming what is allowed; a map with determinant -1 (a mirror:
+        both frames are right-handed, so the map is a rotation) included.
+    """
+    text = str(spec).strip().lower()
+    perm_text = AXES_NAMES.get(text, text)
+    parts = [p.strip() for p in perm_text.split(",")]
+    allowed = (f"{', '.join(AXES_NAMES)} or a signed permutation of the device axes such as "
+               "'y,x,-z' (S's x, y, z in turn)")
+    if len(parts) != 3 or not all(p.lstrip("+-") in AXIS_INDEX and len(p.lstrip("+-")) == 1
+                                  and len(p) - len(p.lstrip("+-")) <= 1 for p in parts):
+        raise ValueError(f"{spec!r} is not an axes map; allowed: {allowed}")
+    perm = tuple(AXIS_INDEX[p.lstrip("+-")] for p in parts)
+    if sorted(perm) != [0, 1, 2]:
+        raise ValueError(f"{spec!r} uses a device axis twice; allowed: {allowed}")
+    sign = tuple(-1.0 if p.startswith("-") else 1.0 for p in parts)
+    M = np.zeros((3, 3))
+    for i in range(3):
+        M[i, perm[i]] = sign[i]
+    if np.linalg.det(M) < 0.0:
+        raise ValueError(f"{spec!r} is a mirror image (determinant -1): the device's axes and "
+                         "S are both right-handed, so the map is a rotation; flip the sign "
+                         "of one more axis (e.g. 'x,-y,-z' for an FLU device)")
+    return perm, sign  # type: ignore[return-value]
+
+
+def axes_matrix(spec: str) -> FloatArray:
+    """``C_sd`` of :func:`axes_map`: ``v_s = C_sd @ v_device``, a signed permutation matrix."""
+    perm, sign = axes_map(spec)
+    M = np.zeros((3, 3))
+    for i in range(3):
+        M[i, perm[i]] = sign[i]
+    return M

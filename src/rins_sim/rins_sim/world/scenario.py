@@ -325,6 +325,24 @@ PARAMS: tuple[ParamSpec, ...] = (
        "encoder subscriptions: reliable (keep all; rins simulators, replay) or best_effort "
        "(drivers that publish with the sensor-data profile, which a reliable subscription "
        "does not match)", ("reliable", "best_effort")),
+    # nav: the IMU's axes and mounting, the table's joints (real data: docs/hardware.md)
+    ParamSpec("nav", "imu_axes", "string", "frd", "How the IMU message's x, y, z map onto "
+              "the sensor frame S (forward, right, down at zero table angles): frd = S "
+              "itself; flu = REP 103 forward, left, up (most ROS drivers); rfu = right, "
+              "forward, up; or a signed permutation naming the message axis that is S's x, y "
+              "and z, e.g. y,x,-z"),
+    _a("nav", "imu_mounting_rpy_deg", 3, "Fixed rotation of the IMU (its axes after "
+       "imu_axes) against the body, or against the table's zero for a RINS: roll, pitch, yaw "
+       "(ZYX) of the IMU in the body frame", "deg", 360.0),
+    _s("nav", "encoder_source", "reading", "Where a RINS takes the table angles: reading = "
+       "rins_msgs/EncoderReading on encoder; joint_states = sensor_msgs/JointState on "
+       "joint_states (ros2_control's joint_state_broadcaster, the rins turntable), joints "
+       "named by table_joint_names", ("reading", "joint_states")),
+    ParamSpec("nav", "table_joint_names", "string", "", "The table's joints in "
+              "sensor_msgs/JointState, outer to inner, comma-separated (encoder_source "
+              "joint_states; positions in rad about the table_axes, velocities in rad/s used "
+              "when present); empty = the rins turntable's table_outer_joint, "
+              "table_inner_joint"),
     # nav: vertical channel (long endurance) ----------------------------------------------
     _s("nav", "vertical_channel", "free", "Vertical channel: free = pure inertial (diverges, "
        "about 9.5 min time constant); fixed = height held at shared.height_m and down "
@@ -554,6 +572,10 @@ class NavConfig:
     initial_rpy_deg: tuple[float, ...]
     initial_velocity_ned_mps: tuple[float, ...]
     input_reliability: str
+    imu_axes: str
+    imu_mounting_rpy_deg: tuple[float, ...]
+    encoder_source: str
+    table_joint_names: str
     vertical_channel: str
     height_aiding_rate_hz: float
     height_aiding_noise_m: float
@@ -1132,6 +1154,60 @@ def _cross_check(s: Scenario, cite: Cite | None = None,
     if s.nav.odom_frame_id in ("", w.body_frame_id, w.sensor_frame_id):
         raise ConfigError(f"{cite('nav.odom_frame_id')} must be a frame id other than "
                           f"{cite('shared.body_frame_id')} and {cite('shared.sensor_frame_id')}")
+    if knows("nav"):
+        _check_inputs(s, cite, knows("turntable"))
+
+
+def table_joint_names(s: Scenario, n_axes: int) -> tuple[str, ...]:
+    """The table's joint names of ``nav.table_joint_names``, outer to inner.
+
+    Empty: the rins turntable's (:func:`rins_sim.world.urdf.joint_names`).
+    """
+    from rins_sim.world.urdf import JOINT_NAMES
+
+    text = s.nav.table_joint_names.strip()
+    if not text:
+        return JOINT_NAMES[:n_axes]
+    return tuple(x.strip() for x in text.split(","))
+
+
+def nav_table_axes(s: Scenario) -> int:
+    """Table axes the navigation uses (``nav.table_axes``, or the turntable section's)."""
+    if s.nav.config_source == "parameters":
+        return 0 if s.nav.table_axes == "none" else len(s.nav.table_axes.split(","))
+    from rins_sim.world.turntable import turntable_from_config
+
+    return int(turntable_from_config(s.turntable).n_axes)
+
+
+def _check_inputs(s: Scenario, cite: Cite, knows_table: bool) -> None:
+    """``nav.imu_axes`` is an axes map; ``nav.table_joint_names`` names every table axis."""
+    from rins_sim.world.frames import axes_map
+
+    nav = s.nav
+    try:
+        axes_map(nav.imu_axes)
+    except ValueError as exc:
+        raise ConfigError(f"{cite('nav.imu_axes')}: {exc}") from None
+    text = nav.table_joint_names.strip()
+    names = [x.strip() for x in text.split(",")] if text else []
+    if text and (any(not n for n in names) or len(set(names)) != len(names)):
+        raise ConfigError(f"{cite('nav.table_joint_names')}: expected distinct joint names, "
+                          "outer to inner, separated by commas (e.g. 'table_outer_joint, "
+                          "table_inner_joint')")
+    if nav.encoder_source != "joint_states" or nav.mode != "rins":
+        return
+    if nav.config_source == "peers" and not knows_table:
+        return
+    n_axes = nav_table_axes(s)
+    if not text and n_axes > 2:  # pragma: no cover - tables have 1 or 2 axes
+        return
+    if text and len(names) != n_axes:
+        where = (cite("nav.table_axes") if nav.config_source == "parameters"
+                 else cite("turntable.scheme"))
+        raise ConfigError(f"{cite('nav.table_joint_names')} names {len(names)} joint(s), but "
+                          f"the table has {n_axes} axis(es) ({where}); rule: one joint per "
+                          "table axis, outer to inner")
 
 
 def row_step(s: Scenario) -> int:

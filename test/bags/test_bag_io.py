@@ -15,7 +15,7 @@ from rins_nav.bag import reader, typestore
 from rins_nav.bag.writer import SCENARIO_FILE, SCENARIO_KEY, BagWriter, stamp_ns
 from rins_nav.live.record import message_class
 from rins_sim.errors import BagError
-from rins_sim.ros import cdr
+from rins_sim.wire import cdr
 from rins_sim.world.scenario import default_scenario, scenario_to_yaml
 from rins_testing import REPO_ROOT
 

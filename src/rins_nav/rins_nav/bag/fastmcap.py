@@ -5,7 +5,7 @@ for each chunk and channel, a message index: the log time and the offset of ever
 the channel inside the chunk. :func:`read_topics` reads each needed chunk once (decompressing
 zstd or lz4 chunks), takes the offsets from the message indexes, and cuts the messages out
 with array indexing, without a Python step per message. Topics whose messages all have one
-size come back as a ``(n, size)`` byte array, ready for :func:`rins_sim.ros.cdr.decode`;
+size come back as a ``(n, size)`` byte array, ready for :func:`rins_sim.wire.cdr.decode`;
 others as a list of ``bytes``.
 
 A file without a summary or chunk indexes gives ``None``; the caller then reads message by

@@ -3,7 +3,7 @@
 :func:`open_bag` checks a bag directory (metadata.yaml, storage files, types) and returns a
 :class:`Bag`; every problem is a :class:`rins_sim.errors.BagError` that names the file or
 topic and what was expected. :meth:`Bag.columns` decodes a whole topic into numpy arrays
-with :mod:`rins_sim.ros.cdr` (bit-exact, about a hundred times faster than decoding message
+with :mod:`rins_sim.wire.cdr` (bit-exact, about a hundred times faster than decoding message
 by message); :func:`read_streams` gives the three streams the navigation runs on: IMU
 samples, encoder readings and truth.
 """
@@ -24,7 +24,7 @@ from rins_nav.bag import typestore as types
 from rins_nav.bag.fastmcap import TopicData
 from rins_nav.bag.writer import SCENARIO_FILE, SCENARIO_KEY
 from rins_sim.errors import BagError
-from rins_sim.ros import cdr
+from rins_sim.wire import cdr
 
 if TYPE_CHECKING:
     from rosbags.interfaces import Connection
@@ -438,7 +438,7 @@ class Bag:
         ----------
         topic : str
         paths : sequence of str
-            Field paths (:mod:`rins_sim.ros.cdr`), e.g. ``angular_velocity.x``.
+            Field paths (:mod:`rins_sim.wire.cdr`), e.g. ``angular_velocity.x``.
         msgtype : str, optional
             Required type of the topic.
 

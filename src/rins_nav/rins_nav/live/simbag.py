@@ -5,7 +5,7 @@ directly than to run the nodes: :func:`write_stack` serializes the IMU samples, 
 readings and truth of a scenario into a bag exactly as the ``imu`` and ``turntable`` nodes
 publish them (same stamps from :class:`rins_sim.world.grid.SampleGrid`, same constant fields
 from :mod:`rins_sim.ros.convert`, same float64 values), with columnar CDR encoding
-(:mod:`rins_sim.ros.cdr`, about a microsecond per message).
+(:mod:`rins_sim.wire.cdr`, about a microsecond per message).
 
 Streams (topic names relative to the stack's namespace):
 
@@ -25,7 +25,7 @@ from rclpy.serialization import serialize_message
 from rins_nav.bag import typestore as types
 from rins_nav.bag.reader import ENCODER_TOPIC, IMU_TOPIC, STREAM_TYPES, TRUTH_TOPIC, topic_in
 from rins_nav.bag.writer import CHUNK_SIZE, BagWriter
-from rins_sim.ros import cdr
+from rins_sim.wire import cdr
 from rins_sim.ros import convert as rc
 from rins_sim.world import frames
 from rins_sim.world.grid import SampleGrid

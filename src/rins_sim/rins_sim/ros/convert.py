@@ -23,7 +23,7 @@ from numpy.typing import ArrayLike, NDArray
 from sensor_msgs.msg import Imu
 
 from rins_msgs.msg import EncoderAxis, EncoderReading, FilterState, NavError, NavState
-from rins_sim.ros import cdr
+from rins_sim.wire import cdr
 from rins_sim.world import frames
 from rins_sim.world.grid import NS_PER_S
 from rins_sim.world.imu_model import NoiseModel
@@ -334,7 +334,7 @@ class FixedCdr:
 
     A stream of one message type with constant strings and sequence lengths (an IMU's
     ``frame_id``, an encoder's axes) has every field at the same byte offset in every
-    message (:func:`rins_sim.ros.cdr.layout_of`, the engine the bag reader uses too). A
+    message (:func:`rins_sim.wire.cdr.layout_of`, the engine the bag reader uses too). A
     message is written by packing the varying fields into a copy of a template serialized
     once by rclpy, and read by unpacking them: a few
     microseconds instead of building and (de)serializing a Python message object. Values

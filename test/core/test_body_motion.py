@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from rins_sim.world import earth
-from rins_sim.world.body_motion import StationaryBody, StraightAndTurn, body_from_config
+from rins_sim.world.body_motion import StationaryBody, StraightAndTurn
+from rins_sim.world.simulate import body_from_config
 from rins_sim.world.earth import EarthModel
 from rins_sim.world.frames import rot_z, skew
 from rins_sim.world.scenario import default_scenario

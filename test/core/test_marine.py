@@ -9,7 +9,8 @@ import pytest
 
 from rins_nav.core.offline import run_offline
 from rins_sim.world import earth
-from rins_sim.world.body_motion import MarineBody, StraightAndTurn, body_from_config
+from rins_sim.world.body_motion import MarineBody, StraightAndTurn
+from rins_sim.world.simulate import body_from_config
 from rins_sim.world.earth import EarthModel
 from rins_sim.world.frames import skew
 from rins_sim.world.imu_model import GL_NODES, SensorTruth

@@ -47,17 +47,12 @@ Times are seconds since the scenario start.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
-
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from rins_sim.world import earth
 from rins_sim.world.earth import EarthModel
 from rins_sim.world.frames import rot_z
-
-if TYPE_CHECKING:
-    from rins_sim.world.scenario import WorldConfig
 
 FloatArray = NDArray[np.float64]
 
@@ -234,15 +229,6 @@ def euler_dcm_and_rate(roll: FloatArray, droll: FloatArray, pitch: FloatArray,
     return C, w
 
 
-def _dradii(lat: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """Derivatives of the meridian and transverse radii w.r.t. latitude [m/rad]."""
-    s, c = np.sin(lat), np.cos(lat)
-    den = 1.0 - earth.WGS84_E2 * s * s
-    dR_n = 3.0 * earth.WGS84_A_M * (1.0 - earth.WGS84_E2) * earth.WGS84_E2 * s * c / den**2.5
-    dR_e = earth.WGS84_A_M * earth.WGS84_E2 * s * c / den**1.5
-    return dR_n, dR_e
-
-
 @dataclass(eq=False)
 class StraightAndTurn(BodyMotion):
     """Level motion at constant speed: straight legs joined by constant-rate turns.
@@ -338,7 +324,7 @@ class StraightAndTurn(BodyMotion):
         _, _, v, a = self._vel_acc(t, seg)
         h, dh = self._height(t)
         R_n, R_e = earth.radii(lat)
-        dR_n, dR_e = _dradii(lat)
+        dR_n, dR_e = earth.radii_lat_derivatives(lat)
         cl, sl = np.cos(lat), np.sin(lat)
         rn, re = R_n + h, (R_e + h) * cl
         dlat = v[:, 0] / rn
@@ -583,34 +569,3 @@ def _hermite5(ya: FloatArray, yb: FloatArray, a: ArrayLike, b: ArrayLike, t: Arr
     h5 = 0.5 * u3 - u3 * u + 0.5 * u3 * u2
     return (ya[..., 0] * h0 + ya[..., 1] * H * h1 + ya[..., 2] * H * H * h2
             + yb[..., 0] * h3 + yb[..., 1] * H * h4 + yb[..., 2] * H * H * h5)
-
-
-def body_from_config(cfg: WorldConfig) -> BodyMotion:
-    """Build the body trajectory of the shared (world) section of a scenario."""
-    em = EarthModel(rotation=cfg.earth_rotation)
-    lat, lon = np.deg2rad(cfg.latitude_deg), np.deg2rad(cfg.longitude_deg)
-    if cfg.trajectory == "stationary":
-        return StationaryBody(float(lat), float(lon), cfg.height_m,
-                              float(np.deg2rad(cfg.heading_deg)), em)
-    if cfg.trajectory == "straight_and_turn":
-        return StraightAndTurn(
-            float(lat), float(lon), cfg.height_m, float(np.deg2rad(cfg.heading_deg)),
-            cfg.speed_mps, cfg.straight_s, float(np.deg2rad(cfg.turn_rate_dps)),
-            float(np.deg2rad(cfg.turn_deg)), em,
-        )
-    if cfg.trajectory == "marine":
-        d = np.deg2rad
-        return MarineBody(
-            float(lat), float(lon), cfg.height_m, float(d(cfg.heading_deg)), cfg.speed_mps,
-            cfg.straight_s, float(d(cfg.turn_rate_dps)), float(d(cfg.turn_deg)), em,
-            roll_amp_rad=float(d(cfg.roll_amplitude_deg)), roll_period_s=cfg.roll_period_s,
-            pitch_amp_rad=float(d(cfg.pitch_amplitude_deg)),
-            pitch_period_s=cfg.pitch_period_s, yaw_amp_rad=float(d(cfg.yaw_amplitude_deg)),
-            yaw_period_s=cfg.yaw_period_s, heave_amp_m=cfg.heave_amplitude_m,
-            heave_period_s=cfg.heave_period_s,
-        )
-    if cfg.trajectory == "file":
-        from rins_sim.world.trajectory_file import file_trajectory  # imports this module
-
-        return file_trajectory(cfg.trajectory_file, em, cfg.duration_s)
-    raise ValueError(f"unknown trajectory {cfg.trajectory!r}; allowed: {', '.join(TRAJECTORIES)}")

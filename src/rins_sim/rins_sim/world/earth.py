@@ -75,6 +75,27 @@ def radii(lat_rad: ArrayLike) -> tuple[FloatArray, FloatArray]:
     return R_n, R_e
 
 
+def radii_lat_derivatives(lat_rad: ArrayLike) -> tuple[FloatArray, FloatArray]:
+    """Derivatives of the meridian and transverse radii with respect to latitude.
+
+    Parameters
+    ----------
+    lat_rad : array_like, shape (...)
+        Geodetic latitude [rad].
+
+    Returns
+    -------
+    dR_n_m, dR_e_m : ndarray, shape (...)
+        ``dR_n/dlat`` and ``dR_e/dlat`` of :func:`radii` [m/rad].
+    """
+    lat = np.asarray(lat_rad, dtype=float)
+    s, c = np.sin(lat), np.cos(lat)
+    den = 1.0 - WGS84_E2 * s * s
+    dR_n = 3.0 * WGS84_A_M * (1.0 - WGS84_E2) * WGS84_E2 * s * c / den**2.5
+    dR_e = WGS84_A_M * WGS84_E2 * s * c / den**1.5
+    return dR_n, dR_e
+
+
 def normal_gravity_mps2(lat_rad: ArrayLike, h_m: ArrayLike) -> FloatArray:
     """Magnitude of normal gravity (gravitation plus centrifugal) [m/s^2].
 

@@ -18,7 +18,15 @@ from functools import cached_property
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from rins_sim.world.body_motion import BodyMotion, BodyState, body_from_config
+from rins_sim.world.body_motion import (
+    TRAJECTORIES,
+    BodyMotion,
+    BodyState,
+    MarineBody,
+    StationaryBody,
+    StraightAndTurn,
+)
+from rins_sim.world.earth import EarthModel
 from rins_sim.world.imu_model import (
     ImuErrorModel,
     ImuSamples,
@@ -27,7 +35,8 @@ from rins_sim.world.imu_model import (
     SensorTruth,
     run_seed_sequences,
 )
-from rins_sim.world.scenario import Scenario
+from rins_sim.world.scenario import Scenario, WorldConfig
+from rins_sim.world.trajectory_file import file_trajectory
 from rins_sim.world.turntable import (
     EncoderModel,
     TurntableMotion,
@@ -36,6 +45,35 @@ from rins_sim.world.turntable import (
 )
 
 FloatArray = NDArray[np.float64]
+
+
+def body_from_config(cfg: WorldConfig) -> BodyMotion:
+    """Build the body trajectory of the shared (world) section of a scenario."""
+    em = EarthModel(rotation=cfg.earth_rotation)
+    lat, lon = np.deg2rad(cfg.latitude_deg), np.deg2rad(cfg.longitude_deg)
+    if cfg.trajectory == "stationary":
+        return StationaryBody(float(lat), float(lon), cfg.height_m,
+                              float(np.deg2rad(cfg.heading_deg)), em)
+    if cfg.trajectory == "straight_and_turn":
+        return StraightAndTurn(
+            float(lat), float(lon), cfg.height_m, float(np.deg2rad(cfg.heading_deg)),
+            cfg.speed_mps, cfg.straight_s, float(np.deg2rad(cfg.turn_rate_dps)),
+            float(np.deg2rad(cfg.turn_deg)), em,
+        )
+    if cfg.trajectory == "marine":
+        d = np.deg2rad
+        return MarineBody(
+            float(lat), float(lon), cfg.height_m, float(d(cfg.heading_deg)), cfg.speed_mps,
+            cfg.straight_s, float(d(cfg.turn_rate_dps)), float(d(cfg.turn_deg)), em,
+            roll_amp_rad=float(d(cfg.roll_amplitude_deg)), roll_period_s=cfg.roll_period_s,
+            pitch_amp_rad=float(d(cfg.pitch_amplitude_deg)),
+            pitch_period_s=cfg.pitch_period_s, yaw_amp_rad=float(d(cfg.yaw_amplitude_deg)),
+            yaw_period_s=cfg.yaw_period_s, heave_amp_m=cfg.heave_amplitude_m,
+            heave_period_s=cfg.heave_period_s,
+        )
+    if cfg.trajectory == "file":
+        return file_trajectory(cfg.trajectory_file, em, cfg.duration_s)
+    raise ValueError(f"unknown trajectory {cfg.trajectory!r}; allowed: {', '.join(TRAJECTORIES)}")
 
 
 @dataclass(frozen=True, eq=False)

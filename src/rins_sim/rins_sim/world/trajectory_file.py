@@ -38,7 +38,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from rins_sim.errors import ConfigError
 from rins_sim.world import earth, frames
-from rins_sim.world.body_motion import BodyMotion, BodyState, _dradii, euler_dcm_and_rate
+from rins_sim.world.body_motion import BodyMotion, BodyState, euler_dcm_and_rate
 from rins_sim.world.earth import EarthModel
 
 FloatArray = NDArray[np.float64]
@@ -285,7 +285,7 @@ class FileTrajectory(BodyMotion):
         val, d1, d2 = self._eval(t_s)
         lat, h = val[:, 0], val[:, 2]
         R_n, R_e = earth.radii(lat)
-        dR_n, dR_e = _dradii(lat)
+        dR_n, dR_e = earth.radii_lat_derivatives(lat)
         cl, sl = np.cos(lat), np.sin(lat)
         dlat, dlon, dh = d1[:, 0], d1[:, 1], d1[:, 2]
         v_n = np.stack([(R_n + h) * dlat, (R_e + h) * cl * dlon, -dh], axis=1)

@@ -27,7 +27,7 @@ def no_work(monkeypatch):
     import rins_nav.bag.renav as renav
     import rins_nav.live.pipeline as pipeline
     import rins_nav.live.record as record
-    import rins_nav.report as report
+    import rins_nav.report.make as report
     import rins_nav.verbs.sim as sim
 
     monkeypatch.setattr(sim, "run_offline", _no_work)

@@ -51,7 +51,7 @@ VERBS: dict[str, tuple[str, str]] = {
     "record": ("rins_nav.live.record", "record the pipeline's topics to a rosbag2 (MCAP) bag"),
     "replay": ("rins_nav.live.replay",
                "replay a bag live (with /clock) or re-navigate it offline"),
-    "report": ("rins_nav.report", "the paper's cases and beyond: figures, effect tables, html"),
+    "report": ("rins_nav.report.make", "the paper's cases and beyond: figures, effect tables, html"),
     "bag": ("rins_nav.verbs.bag", "bag tools: info (topics, counts, scenario) and more"),
     "campaign": ("rins_nav.verbs.campaign",
                  "Monte Carlo over an IMU population and schemes, on Dask"),

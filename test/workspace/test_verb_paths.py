@@ -26,8 +26,8 @@ def _no_work(*_args, **_kwargs):
 def no_work(monkeypatch):
     import rins_nav.bag.renav as renav
     import rins_nav.live.pipeline as pipeline
-    import rins_nav.live.record as record
-    import rins_nav.report.make as report
+    import rins_nav.verbs.record as record
+    import rins_nav.verbs.report as report
     import rins_nav.verbs.sim as sim
 
     monkeypatch.setattr(sim, "run_offline", _no_work)
@@ -117,8 +117,8 @@ def test_sim_warns_once_about_an_ideal_imu(tmp_path, capsys):
 
 
 def test_report_refuses_runs_that_do_not_fit_in_memory():
-    from rins_nav import report
     from rins_nav.report import cases
+    from rins_nav.report import make as report
     from rins_sim.errors import ConfigError
     from rins_sim.world.scenario import load_scenario
 

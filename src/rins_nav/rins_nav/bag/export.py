@@ -22,10 +22,8 @@ not decode is an error naming the topic.
 
 from __future__ import annotations
 
-import argparse
 import csv
 import re
-import sys
 from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import Any
@@ -35,7 +33,6 @@ from rosbags.interfaces import Nodetype
 
 from rins_sim.errors import BagError
 
-HELP = "every topic as a table (csv or parquet), one column per field, units in the header"
 FORMATS = ("csv", "parquet")
 
 #: Units per type: a path (indices written ``[]``) or a prefix ending in ``.`` -> unit.
@@ -214,21 +211,3 @@ def export(bag_path: str | Path, out: str | Path, fmt: str = "csv",
     return written
 
 
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """Options of ``rins bag export``."""
-    parser.add_argument("bag", type=Path, metavar="BAG", help="bag directory")
-    parser.add_argument("--format", choices=FORMATS, default="csv",
-                        help="table format (default csv)")
-    parser.add_argument("--out", "-o", type=Path, required=True, metavar="DIR",
-                        help="directory for the tables, one file per topic at its path")
-    parser.add_argument("--topics", nargs="+", metavar="TOPIC",
-                        help="only these topics (default: every topic with messages)")
-
-
-def run(args: argparse.Namespace) -> int:
-    """Run ``rins bag export``; return the exit status."""
-    written = export(args.bag, args.out, args.format, args.topics)
-    for topic, path in written.items():
-        print(f"{topic} -> {path}", file=sys.stdout)
-    print(f"rins bag export: {len(written)} topics written to {args.out}", file=sys.stderr)
-    return 0

@@ -15,15 +15,11 @@ unverifiable.
 
 from __future__ import annotations
 
-import argparse
 import datetime as _dt
-import json
-import sys
 from typing import Any
 
 from rins_nav.bag import fastmcap
-from rins_nav.bag.reader import Bag, open_bag, stack_namespaces
-from rins_nav.verbs import paths
+from rins_nav.bag.reader import Bag, stack_namespaces
 from rins_sim.errors import BagError, ConfigError
 
 
@@ -146,41 +142,3 @@ def format_text(info: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
-HELP = "topics, types, counts, time span, stored scenario"
-"""One-line help of ``rins bag info``."""
-
-
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """Options of ``rins bag info``."""
-    parser.description = ("Describe a bag: topics, types, message counts, time span and the "
-                          "scenario it was recorded with.")
-    parser.add_argument("bag", metavar="BAG", type=paths.path_arg,
-                        help="bag directory (holding metadata.yaml)")
-    parser.add_argument("--scenario", action="store_true",
-                        help="also print the stored scenario file verbatim")
-    parser.add_argument("--json", action="store_true", help="print JSON instead of text")
-
-
-def run(args: argparse.Namespace) -> int:
-    """Run ``rins bag info``; return the exit status.
-
-    Raises
-    ------
-    BagError
-        If the bag cannot be read.
-    """
-    with open_bag(args.bag, verify_chunks=True) as bag:
-        info = describe(bag)
-        text = bag.scenario_yaml
-    if args.json:
-        if args.scenario:
-            info["scenario_yaml"] = text
-        json.dump(info, sys.stdout, indent=2)
-        sys.stdout.write("\n")
-        return 0
-    print(format_text(info))
-    if args.scenario:
-        print("--- stored scenario ---" if text else "--- no stored scenario ---")
-        if text:
-            sys.stdout.write(text if text.endswith("\n") else text + "\n")
-    return 0

@@ -23,10 +23,8 @@ recoverable or the bag is complete already.
 
 from __future__ import annotations
 
-import argparse
 import mmap
 import shutil
-import sys
 import tempfile
 from collections import Counter
 from dataclasses import dataclass, field
@@ -35,9 +33,6 @@ from pathlib import Path
 from rins_nav.bag import integrity
 from rins_nav.bag.writer import SCENARIO_FILE, SCENARIO_KEY, BagWriter
 from rins_sim.errors import BagError
-
-HELP = "make a valid bag of one whose recorder died (keeps every intact chunk)"
-"""One-line help of ``rins bag recover``."""
 
 #: Suffix given to the damaged MCAP kept beside the recovered one (in place).
 ORIG_SUFFIX = ".orig"
@@ -400,31 +395,3 @@ def _report(path: Path, found: Recovered, keep: list, counts: dict[str, int],
     return "\n".join(lines)
 
 
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """Options of ``rins bag recover``."""
-    parser.description = (
-        "Make a valid bag of one whose recorder died (SIGKILL, power loss: an MCAP without "
-        "summary or footer, no metadata.yaml). Keeps every complete chunk whose CRC "
-        "checks, writes the MCAP again with its summary and indexes and metadata.yaml, and "
-        "reports what was kept and what was lost (messages per topic, time spans). Exit "
-        "status 0 when something was recovered, 2 when nothing is recoverable or the bag "
-        "is complete already.")
-    parser.add_argument("bag", metavar="DIR", type=Path,
-                        help="bag directory whose recorder died (holding the .mcap file)")
-    parser.add_argument("--out", type=Path, default=None, metavar="OUT",
-                        help="write the recovered bag to this new directory (default: in "
-                             f"place, the damaged file kept as <name>.mcap{ORIG_SUFFIX})")
-
-
-def run(args: argparse.Namespace) -> int:
-    """Run ``rins bag recover``; return the exit status.
-
-    Raises
-    ------
-    BagError
-        If nothing is recoverable.
-    """
-    _, report = recover(args.bag, args.out)
-    print(report)
-    sys.stdout.flush()
-    return 0

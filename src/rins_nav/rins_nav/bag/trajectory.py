@@ -19,16 +19,12 @@ pitch limits); an error names the bag, the topic and the message number (1-based
 
 from __future__ import annotations
 
-import argparse
 import math
-import sys
 from pathlib import Path
 
 import numpy as np
 
 from rins_sim.errors import BagError, ConfigError
-
-HELP = "a pose topic (Odometry or PoseStamped) as a trajectory CSV for trajectory: file"
 
 
 def bag_trajectory(bag_path: str | Path, topic: str, out: str | Path,
@@ -101,33 +97,3 @@ def bag_trajectory(bag_path: str | Path, topic: str, out: str | Path,
     return path, n
 
 
-def _origin(text: str) -> tuple[float, float, float]:
-    try:
-        lat, lon, h = (float(x) for x in text.split(","))
-    except ValueError:
-        raise argparse.ArgumentTypeError(
-            f"{text!r}: expected LAT_DEG,LON_DEG,H_M (three numbers)") from None
-    if not (all(math.isfinite(v) for v in (lat, lon, h)) and abs(lat) <= 89.9
-            and abs(lon) <= 180.0):
-        raise argparse.ArgumentTypeError(f"{text!r}: latitude within +-89.9 deg, longitude "
-                                         "within +-180 deg, all finite")
-    return lat, lon, h
-
-
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """Options of ``rins bag trajectory``."""
-    parser.add_argument("bag", type=Path, metavar="BAG", help="bag directory")
-    parser.add_argument("--topic", required=True,
-                        help="the pose topic (nav_msgs/Odometry or geometry_msgs/PoseStamped)")
-    parser.add_argument("--out", "-o", type=Path, required=True, metavar="FILE",
-                        help="the trajectory CSV to write (shared.trajectory_file)")
-    parser.add_argument("--origin", type=_origin, metavar="LAT_DEG,LON_DEG,H_M",
-                        help="origin of the poses' local ENU frame (default: the start "
-                             "position of the scenario stored in the bag)")
-
-
-def run(args: argparse.Namespace) -> int:
-    """Run ``rins bag trajectory``; return the exit status."""
-    path, n = bag_trajectory(args.bag, args.topic, args.out, args.origin)
-    print(f"rins bag trajectory: {n} samples of {args.topic} -> {path}", file=sys.stderr)
-    return 0

@@ -25,12 +25,11 @@ take about six minutes on a shared two-core machine, in constant memory).
 
 from __future__ import annotations
 
-import argparse
 import itertools
 import json
 import math
-import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -38,12 +37,9 @@ import numpy as np
 
 from rins_nav.report import cases, effects, figures, html, long, paper_tables, tables
 from rins_nav.report import filter as filter_section
-from rins_nav.verbs import paths
-from rins_nav.verbs.progress import Progress
 from rins_sim.errors import ConfigError
-from rins_sim.world.scenario import check_value
 
-__all__ = ["add_arguments", "run", "make_report"]
+__all__ = ["make_report", "check_memory"]
 
 EARTH_FIGURES: tuple[int, ...] = (5, 8)
 """Paper figures redrawn with Earth rotation on (the gyro scale-factor and misalignment
@@ -56,26 +52,6 @@ TABLE_FILES: dict[tuple[str, str], str] = {
     ("earth", "full mechanization"): "effects_earth_full_mechanization",
 }
 """(run group, view) -> file stem of the effect table."""
-
-
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """Options of ``rins report``."""
-    parser.add_argument("--out", type=paths.path_arg, default=Path("runs/report"),
-                        metavar="DIR", help="output directory (default: runs/report)")
-    parser.add_argument("--quick", action="store_true",
-                        help="60 s runs and a coarse sweep (under a minute; for tests)")
-    parser.add_argument("--config", type=paths.path_arg, default=None, metavar="DIR",
-                        help="the config directory holding paper/, default.yaml and presets/ "
-                        "(default: the source tree's config/)")
-    parser.add_argument("--latitude", type=float, default=35.7, metavar="DEG",
-                        help="latitude of the Earth-rotation-on runs (default 35.7)")
-    parser.add_argument("--no-progress", action="store_true",
-                        help="do not draw the progress bar on stderr")
-    parser.add_argument("--long", action="store_true",
-                        help="add the long-endurance section (a ship, two presets, five "
-                        "schemes; minutes)")
-    parser.add_argument("--long-hours", type=float, default=long.DEFAULT_HOURS, metavar="H",
-                        help=f"length of the long-endurance runs (default {long.DEFAULT_HOURS:g})")
 
 
 MEMORY_FRACTION = 0.8
@@ -127,32 +103,6 @@ def check_memory(plan: cases.Plan, available: int | None = None) -> int:
             f"({longest.origin('shared.duration_s')}) at nav.output_rate_hz = "
             f"{longest.nav.output_rate_hz:g} Hz); cases of at most about {fit:.3g} s fit")
     return need
-
-
-def run(args: argparse.Namespace) -> int:
-    """Make the report; exit status 0.
-
-    ``--latitude`` is checked with the table's rule for ``shared.latitude_deg``, ``--out``
-    (created, must take a file) and the memory the runs need (:func:`check_memory`) before
-    any run.
-
-    Raises
-    ------
-    ConfigError
-        For a bad option, a missing config directory or runs that would not fit in memory.
-    """
-    check_value("shared.latitude_deg", float(args.latitude), f"--latitude {args.latitude:g}")
-    config = args.config if args.config is not None else cases.repo_root() / "config"
-    hours = float(args.long_hours)
-    if args.long and not (0.0 < hours <= 1000.0):
-        raise ConfigError(f"--long-hours: {hours!r} is out of range; allowed (0, 1000] h")
-    out = paths.output_dir(args.out, "--out")
-    summary = make_report(out, quick=bool(args.quick), config_dir=Path(config),
-                          latitude_deg=float(args.latitude),
-                          progress=not getattr(args, "no_progress", False),
-                          long_hours=hours if args.long else None)
-    print(f"rins report: wrote {summary['index']} ({summary['wall_s']:.1f} s)")
-    return 0
 
 
 def _effects_by_channel(rows: list[effects.EffectRow], source: str, quantity: str
@@ -257,8 +207,12 @@ def _schemes(runs: dict[str, cases.Run]) -> tuple[list[dict[str, Any]], str, str
     return recs, csv_text, "\n".join(md) + "\n"
 
 
+ProgressFn = Callable[[int, int, str], None]
+"""``(done, total, what)``, e.g. :meth:`rins_nav.verbs.progress.Progress.update`."""
+
+
 def make_report(out: Path, quick: bool = False, config_dir: Path | None = None,
-                latitude_deg: float = 35.7, progress: bool = True,
+                latitude_deg: float = 35.7, progress: ProgressFn | None = None,
                 long_hours: float | None = None) -> dict[str, Any]:
     """Run everything and write the report.
 
@@ -272,8 +226,8 @@ def make_report(out: Path, quick: bool = False, config_dir: Path | None = None,
         The ``config/`` directory; default the source tree's.
     latitude_deg : float
         Latitude of the Earth-on runs.
-    progress : bool
-        Draw a progress bar on stderr.
+    progress : callable, optional
+        ``progress(done, total, what)`` after each run, figure and section.
     long_hours : float, optional
         Add the long-endurance section with runs of this many hours
         (:mod:`rins_nav.report.long`); None leaves it out.
@@ -293,59 +247,19 @@ def make_report(out: Path, quick: bool = False, config_dir: Path | None = None,
     if long_hours is not None:
         total += len(long.plan(config_dir, long_hours))
     total += filter_section.plan(quick)
-    bar = Progress("rins report", show_after_s=0.0, enabled=progress)
     done = itertools.count(1)
 
     def step(what: str) -> None:
-        bar.update(next(done), total, what)
+        n = next(done)
+        if progress is not None:
+            progress(n, total, what)
 
     results = cases.run_plan(plan, step)
     t_runs = time.perf_counter() - t0
-
-    # effect tables
     earth_label = {"paper": "Earth rotation off (as the paper's simulations)",
                    "earth": f"Earth rotation on, latitude {latitude_deg:g} deg"}
-    rows: dict[tuple[str, str], list[effects.EffectRow]] = {}
-    files: dict[str, str] = {}
-    for (group, view), stem in TABLE_FILES.items():
-        rr = tables.effect_rows(results[group], view, earth_label[group])
-        rows[(group, view)] = rr
-        (out / f"{stem}.csv").write_text(effects.rows_to_csv(rr), encoding="utf-8")
-        title = f"Tables 4-6, {view}, {earth_label[group]}"
-        (out / f"{stem}.md").write_text(effects.rows_to_markdown(rr, title), encoding="utf-8")
-        files[stem] = f"{stem}.md"
-
-    summary_md = effects.summary_markdown([
-        ("rins open-loop", rows[("paper", "open-loop")]),
-        ("rins full mechanization", rows[("paper", "full mechanization")]),
-        ("open-loop, Earth on", rows[("earth", "open-loop")]),
-        ("full mechanization, Earth on", rows[("earth", "full mechanization")]),
-    ])
-    (out / "effects_summary.md").write_text(
-        f"Effect of rotating the IMU (about x = North, {plan.duration_s:g} s runs, end at a "
-        "whole number of revolutions) on each cell of the paper's Tables 4-6; **bold**: "
-        "differs from the printed table (the reasons are in the detailed tables).\n\n"
-        + summary_md, encoding="utf-8")
-
-    # figures 2-10 (and the Earth-on gyro figures)
-    rate = plan.jobs[1].scenario.turntable.rate_dps
-    figs: list[dict[str, str]] = []
-    for group, numbers in (("paper", [f.number for f in paper_tables.FIGURES]),
-                           ("earth", list(EARTH_FIGURES))):
-        for number in numbers:
-            fi = paper_tables.figure(number)
-            by_view = {v.replace("full mechanization", "full"): _effects_by_channel(
-                rows[(group, v)], fi.source, fi.quantity) for v in tables.VIEWS}
-            prefix = "earth_" if group == "earth" else ""
-            name = f"{prefix}fig{number:02d}_{fi.source}_{fi.quantity}.png"
-            sub = (f"{earth_label[group]}; table rate {rate:g} deg/s about x (North); "
-                   f"{plan.duration_s:g} s")
-            figures.paper_figure(fi, results[group][f"{fi.source}_cins"],
-                                 results[group][f"{fi.source}_rins"], out / name, by_view, sub)
-            figs.append({"group": group, "number": str(number), "file": name,
-                         "caption": fi.caption, "text": fi.text})
-            step(f"figure {name}")
-
+    rows = _effect_tables(out, results, earth_label, plan.duration_s)
+    figs = _paper_figures(out, plan, results, rows, earth_label, step)
     sw = _sweep(plan, results["sweep"])
     figures.sweep_figure(sw["rates_dps"], sw["metrics"], sw["cins"], sw["fit"], sw["labels"],
                          out / "omega_sweep.png", plan.duration_s)
@@ -354,8 +268,7 @@ def make_report(out: Path, quick: bool = False, config_dir: Path | None = None,
     (out / "omega_sweep.md").write_text(sweep_md, encoding="utf-8")
     step("figure omega_sweep.png")
 
-    scheme_runs = list(results["schemes"].values())
-    figures.schemes_figure(scheme_runs, out / "schemes.png")
+    figures.schemes_figure(list(results["schemes"].values()), out / "schemes.png")
     scheme_recs, schemes_csv, schemes_md = _schemes(results["schemes"])
     (out / "schemes.csv").write_text(schemes_csv, encoding="utf-8")
     (out / "schemes.md").write_text(schemes_md, encoding="utf-8")
@@ -364,13 +277,11 @@ def make_report(out: Path, quick: bool = False, config_dir: Path | None = None,
     long_sec = None if long_hours is None else long.run_section(config_dir, out, long_hours,
                                                                 step)
     filter_sec = filter_section.run_section(config_dir, out, latitude_deg, quick, step)
-
-    wall = time.perf_counter() - t0
     summary: dict[str, Any] = {
         "quick": quick, "duration_s": plan.duration_s, "latitude_deg": latitude_deg,
-        "table_rate_dps": rate, "runs": len(plan.jobs), "runs_wall_s": t_runs,
-        "wall_s": wall, "figures": [f["file"] for f in figs] + ["omega_sweep.png",
-                                                                "schemes.png"],
+        "table_rate_dps": plan.jobs[1].scenario.turntable.rate_dps, "runs": len(plan.jobs),
+        "runs_wall_s": t_runs, "wall_s": time.perf_counter() - t0,
+        "figures": [f["file"] for f in figs] + ["omega_sweep.png", "schemes.png"],
         "tables": {stem: [f"{stem}.csv", f"{stem}.md"] for stem in TABLE_FILES.values()},
         "sweep": {k: v for k, v in sw["fit"].items()},
         "schemes": scheme_recs,
@@ -394,8 +305,53 @@ def make_report(out: Path, quick: bool = False, config_dir: Path | None = None,
     (out / "report.json").write_text(json.dumps(summary, indent=2, default=float) + "\n",
                                      encoding="utf-8")
     step("index.html")
-    bar.close()
-    if progress:
-        print(f"rins report: {len(plan.jobs)} runs in {t_runs:.1f} s, total {wall:.1f} s",
-              file=sys.stderr)
     return summary
+
+
+def _effect_tables(out: Path, results: dict[str, Any], earth_label: dict[str, str],
+                   duration_s: float) -> dict[tuple[str, str], list[effects.EffectRow]]:
+    """Write the effect tables (Tables 4-6 in each view and group) and their summary."""
+    rows: dict[tuple[str, str], list[effects.EffectRow]] = {}
+    for (group, view), stem in TABLE_FILES.items():
+        rr = tables.effect_rows(results[group], view, earth_label[group])
+        rows[(group, view)] = rr
+        (out / f"{stem}.csv").write_text(effects.rows_to_csv(rr), encoding="utf-8")
+        title = f"Tables 4-6, {view}, {earth_label[group]}"
+        (out / f"{stem}.md").write_text(effects.rows_to_markdown(rr, title), encoding="utf-8")
+    summary_md = effects.summary_markdown([
+        ("rins open-loop", rows[("paper", "open-loop")]),
+        ("rins full mechanization", rows[("paper", "full mechanization")]),
+        ("open-loop, Earth on", rows[("earth", "open-loop")]),
+        ("full mechanization, Earth on", rows[("earth", "full mechanization")]),
+    ])
+    (out / "effects_summary.md").write_text(
+        f"Effect of rotating the IMU (about x = North, {duration_s:g} s runs, end at a "
+        "whole number of revolutions) on each cell of the paper's Tables 4-6; **bold**: "
+        "differs from the printed table (the reasons are in the detailed tables).\n\n"
+        + summary_md, encoding="utf-8")
+    return rows
+
+
+def _paper_figures(out: Path, plan: cases.Plan, results: dict[str, Any],
+                   rows: dict[tuple[str, str], list[effects.EffectRow]],
+                   earth_label: dict[str, str], step: Callable[[str], None]
+                   ) -> list[dict[str, str]]:
+    """Draw figures 2-10 (and the Earth-on gyro figures); their index entries."""
+    rate = plan.jobs[1].scenario.turntable.rate_dps
+    figs: list[dict[str, str]] = []
+    for group, numbers in (("paper", [f.number for f in paper_tables.FIGURES]),
+                           ("earth", list(EARTH_FIGURES))):
+        for number in numbers:
+            fi = paper_tables.figure(number)
+            by_view = {v.replace("full mechanization", "full"): _effects_by_channel(
+                rows[(group, v)], fi.source, fi.quantity) for v in tables.VIEWS}
+            prefix = "earth_" if group == "earth" else ""
+            name = f"{prefix}fig{number:02d}_{fi.source}_{fi.quantity}.png"
+            sub = (f"{earth_label[group]}; table rate {rate:g} deg/s about x (North); "
+                   f"{plan.duration_s:g} s")
+            figures.paper_figure(fi, results[group][f"{fi.source}_cins"],
+                                 results[group][f"{fi.source}_rins"], out / name, by_view, sub)
+            figs.append({"group": group, "number": str(number), "file": name,
+                         "caption": fi.caption, "text": fi.text})
+            step(f"figure {name}")
+    return figs

@@ -1,41 +1,177 @@
-"""``rins bag COMMAND``: the bag tools, a module each.
+"""``rins bag COMMAND``: the bag tools (info, recover, export, trajectory).
 
-Each command's module (in :data:`COMMANDS`) exposes ``HELP`` (one line),
-``add_arguments(parser)`` and ``run(args) -> int``, like a verb of :mod:`rins_nav.cli`; a
-command whose module does not exist is not offered.
+Each command is a pair here: ``_<command>_arguments(parser)`` declares its options and
+``_<command>(args) -> int`` calls the library (:mod:`rins_nav.bag`) and prints the result.
+A new bag command is one more pair and one more row of :data:`COMMANDS`.
 """
 
 from __future__ import annotations
 
 import argparse
-import importlib
-import importlib.util
+import json
+import math
+import sys
+from collections.abc import Callable
+from pathlib import Path
 
-#: Command -> module. Order is the order shown in ``rins bag --help``.
-COMMANDS: dict[str, str] = {
-    "info": "rins_nav.bag.info",
-    "recover": "rins_nav.bag.recover",
-    "export": "rins_nav.bag.export",
-    "trajectory": "rins_nav.bag.trajectory",
+from rins_nav.bag.export import FORMATS, export
+from rins_nav.bag.info import describe, format_text
+from rins_nav.bag.reader import open_bag
+from rins_nav.bag.recover import ORIG_SUFFIX, recover
+from rins_nav.bag.trajectory import bag_trajectory
+from rins_nav.verbs import paths
+
+INFO_HELP = "topics, types, counts, time span, stored scenario"
+"""One-line help of ``rins bag info``."""
+
+
+def _info_arguments(parser: argparse.ArgumentParser) -> None:
+    """Options of ``rins bag info``."""
+    parser.description = ("Describe a bag: topics, types, message counts, time span and the "
+                          "scenario it was recorded with.")
+    parser.add_argument("bag", metavar="BAG", type=paths.path_arg,
+                        help="bag directory (holding metadata.yaml)")
+    parser.add_argument("--scenario", action="store_true",
+                        help="also print the stored scenario file verbatim")
+    parser.add_argument("--json", action="store_true", help="print JSON instead of text")
+
+
+def _info(args: argparse.Namespace) -> int:
+    """Run ``rins bag info``; return the exit status.
+
+    Raises
+    ------
+    BagError
+        If the bag cannot be read.
+    """
+    with open_bag(args.bag, verify_chunks=True) as bag:
+        info = describe(bag)
+        text = bag.scenario_yaml
+    if args.json:
+        if args.scenario:
+            info["scenario_yaml"] = text
+        json.dump(info, sys.stdout, indent=2)
+        sys.stdout.write("\n")
+        return 0
+    print(format_text(info))
+    if args.scenario:
+        print("--- stored scenario ---" if text else "--- no stored scenario ---")
+        if text:
+            sys.stdout.write(text if text.endswith("\n") else text + "\n")
+    return 0
+
+
+RECOVER_HELP = "make a valid bag of one whose recorder died (keeps every intact chunk)"
+"""One-line help of ``rins bag recover``."""
+
+
+def _recover_arguments(parser: argparse.ArgumentParser) -> None:
+    """Options of ``rins bag recover``."""
+    parser.description = (
+        "Make a valid bag of one whose recorder died (SIGKILL, power loss: an MCAP without "
+        "summary or footer, no metadata.yaml). Keeps every complete chunk whose CRC "
+        "checks, writes the MCAP again with its summary and indexes and metadata.yaml, and "
+        "reports what was kept and what was lost (messages per topic, time spans). Exit "
+        "status 0 when something was recovered, 2 when nothing is recoverable or the bag "
+        "is complete already.")
+    parser.add_argument("bag", metavar="DIR", type=Path,
+                        help="bag directory whose recorder died (holding the .mcap file)")
+    parser.add_argument("--out", type=Path, default=None, metavar="OUT",
+                        help="write the recovered bag to this new directory (default: in "
+                             f"place, the damaged file kept as <name>.mcap{ORIG_SUFFIX})")
+
+
+def _recover(args: argparse.Namespace) -> int:
+    """Run ``rins bag recover``; return the exit status.
+
+    Raises
+    ------
+    BagError
+        If nothing is recoverable.
+    """
+    _, report = recover(args.bag, args.out)
+    print(report)
+    sys.stdout.flush()
+    return 0
+
+
+EXPORT_HELP = ("every topic as a table (csv or parquet), one column per field, units in the "
+               "header")
+
+
+def _export_arguments(parser: argparse.ArgumentParser) -> None:
+    """Options of ``rins bag export``."""
+    parser.add_argument("bag", type=Path, metavar="BAG", help="bag directory")
+    parser.add_argument("--format", choices=FORMATS, default="csv",
+                        help="table format (default csv)")
+    parser.add_argument("--out", "-o", type=Path, required=True, metavar="DIR",
+                        help="directory for the tables, one file per topic at its path")
+    parser.add_argument("--topics", nargs="+", metavar="TOPIC",
+                        help="only these topics (default: every topic with messages)")
+
+
+def _export(args: argparse.Namespace) -> int:
+    """Run ``rins bag export``; return the exit status."""
+    written = export(args.bag, args.out, args.format, args.topics)
+    for topic, path in written.items():
+        print(f"{topic} -> {path}", file=sys.stdout)
+    print(f"rins bag export: {len(written)} topics written to {args.out}", file=sys.stderr)
+    return 0
+
+
+def _origin(text: str) -> tuple[float, float, float]:
+    try:
+        lat, lon, h = (float(x) for x in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"{text!r}: expected LAT_DEG,LON_DEG,H_M (three numbers)") from None
+    if not (all(math.isfinite(v) for v in (lat, lon, h)) and abs(lat) <= 89.9
+            and abs(lon) <= 180.0):
+        raise argparse.ArgumentTypeError(f"{text!r}: latitude within +-89.9 deg, longitude "
+                                         "within +-180 deg, all finite")
+    return lat, lon, h
+
+
+TRAJECTORY_HELP = ("a pose topic (Odometry or PoseStamped) as a trajectory CSV for trajectory: "
+                   "file")
+
+
+def _trajectory_arguments(parser: argparse.ArgumentParser) -> None:
+    """Options of ``rins bag trajectory``."""
+    parser.add_argument("bag", type=Path, metavar="BAG", help="bag directory")
+    parser.add_argument("--topic", required=True,
+                        help="the pose topic (nav_msgs/Odometry or geometry_msgs/PoseStamped)")
+    parser.add_argument("--out", "-o", type=Path, required=True, metavar="FILE",
+                        help="the trajectory CSV to write (shared.trajectory_file)")
+    parser.add_argument("--origin", type=_origin, metavar="LAT_DEG,LON_DEG,H_M",
+                        help="origin of the poses' local ENU frame (default: the start "
+                             "position of the scenario stored in the bag)")
+
+
+def _trajectory(args: argparse.Namespace) -> int:
+    """Run ``rins bag trajectory``; return the exit status."""
+    path, n = bag_trajectory(args.bag, args.topic, args.out, args.origin)
+    print(f"rins bag trajectory: {n} samples of {args.topic} -> {path}", file=sys.stderr)
+    return 0
+
+#: Command -> (one-line help, declare its options, run it). Order is ``rins bag --help``'s.
+COMMANDS: dict[str, tuple[str, Callable[[argparse.ArgumentParser], None],
+                          Callable[[argparse.Namespace], int]]] = {
+    "info": (INFO_HELP, _info_arguments, _info),
+    "recover": (RECOVER_HELP, _recover_arguments, _recover),
+    "export": (EXPORT_HELP, _export_arguments, _export),
+    "trajectory": (TRAJECTORY_HELP, _trajectory_arguments, _trajectory),
 }
-
-
-def _available() -> dict[str, object]:
-    mods = {}
-    for name, path in COMMANDS.items():
-        if importlib.util.find_spec(path) is not None:
-            mods[name] = importlib.import_module(path)
-    return mods
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Declare the bag commands as sub-parsers."""
     sub = parser.add_subparsers(dest="bag_command", metavar="COMMAND", title="commands")
     sub.required = True
-    for name, mod in _available().items():
-        cmd = sub.add_parser(name, help=mod.HELP, description=mod.HELP)
-        mod.add_arguments(cmd)
-        cmd.set_defaults(bag_run=mod.run)
+    for name, (help_text, declare, run_command) in COMMANDS.items():
+        cmd = sub.add_parser(name, help=help_text, description=help_text)
+        declare(cmd)
+        cmd.set_defaults(bag_run=run_command)
 
 
 def run(args: argparse.Namespace) -> int:

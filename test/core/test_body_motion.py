@@ -7,10 +7,10 @@ import pytest
 
 from rins_sim.world import earth
 from rins_sim.world.body_motion import StationaryBody, StraightAndTurn
-from rins_sim.world.simulate import body_from_config
 from rins_sim.world.earth import EarthModel
 from rins_sim.world.frames import rot_z, skew
 from rins_sim.world.scenario import default_scenario
+from rins_sim.world.simulate import body_from_config
 
 D2R = np.pi / 180.0
 W = earth.WGS84_OMEGA_IE_RPS

@@ -10,12 +10,11 @@ import pytest
 from rins_nav.core.offline import run_offline
 from rins_sim.world import earth
 from rins_sim.world.body_motion import MarineBody, StraightAndTurn
-from rins_sim.world.simulate import body_from_config
 from rins_sim.world.earth import EarthModel
 from rins_sim.world.frames import skew
 from rins_sim.world.imu_model import GL_NODES, SensorTruth
 from rins_sim.world.scenario import load_scenario
-from rins_sim.world.simulate import ImuStream
+from rins_sim.world.simulate import ImuStream, body_from_config
 
 D2R = np.pi / 180.0
 LAT, LON = 35.7 * D2R, 51.4 * D2R

@@ -5,6 +5,8 @@ Layers (each imports only the ones above it):
 ``world/``
     the facts of the simulated world: frames, Earth, turntable, body motion, IMU model,
     scenario table, sample grid, simulation (numpy/numba; no rclpy);
+``wire/``
+    what goes over DDS and into bags, without rclpy: the CDR engine;
 ``ros/``
     ROS adapters shared by both packages: the forced ROS environment, parameters from the
     table, message codecs, QoS and the node base;

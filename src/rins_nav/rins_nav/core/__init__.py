@@ -1,1 +1,1 @@
-"""rins_nav.core."""
+"""The navigation core (numpy/numba; no rclpy): mechanization, the streaming navigator."""

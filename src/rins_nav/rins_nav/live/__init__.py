@@ -1,1 +1,1 @@
-"""rins_nav.live."""
+"""The rclpy parts of bags and runs: the recorder, live replay, the ``rins run`` supervisor."""

@@ -25,8 +25,8 @@ from rclpy.serialization import serialize_message
 from rins_nav.bag import typestore as types
 from rins_nav.bag.reader import ENCODER_TOPIC, IMU_TOPIC, STREAM_TYPES, TRUTH_TOPIC, topic_in
 from rins_nav.bag.writer import CHUNK_SIZE, BagWriter
-from rins_sim.wire import cdr
 from rins_sim.ros import convert as rc
+from rins_sim.wire import cdr
 from rins_sim.world import frames
 from rins_sim.world.grid import SampleGrid
 from rins_sim.world.scenario import Scenario, scenario_to_yaml

@@ -1,1 +1,1 @@
-"""ROS 2 nodes of rins_nav (the only place besides bag/ that imports rclpy)."""
+"""ROS 2 nodes of rins_nav: the navigation node and its standard outputs (rclpy)."""

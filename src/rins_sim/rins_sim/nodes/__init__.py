@@ -1,1 +1,1 @@
-"""ROS 2 nodes of rins_sim (the only place besides ros_*.py that imports rclpy)."""
+"""ROS 2 nodes of rins_sim: the turntable, IMU and clock nodes (rclpy)."""

@@ -1,1 +1,1 @@
-"""rins_sim.world."""
+"""The facts of the simulated world (numpy/numba; no rclpy)."""

@@ -47,6 +47,7 @@ Times are seconds since the scenario start.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 

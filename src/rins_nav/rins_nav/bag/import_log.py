@@ -35,11 +35,9 @@ one error naming the file and line. The bag is written into a temporary director
 
 from __future__ import annotations
 
-import argparse
 import math
 import re
 import shutil
-import sys
 import tempfile
 from dataclasses import dataclass
 from decimal import Decimal, InvalidOperation
@@ -49,8 +47,6 @@ import numpy as np
 from numpy.typing import NDArray
 
 from rins_sim.errors import BagError, ConfigError
-
-HELP = "an IMU's text or CSV log (time, gyro, accelerometer) as a rosbag2 bag"
 
 FloatArray = NDArray[np.float64]
 G0_MPS2 = 9.80665
@@ -286,7 +282,7 @@ def write_imu_bag(out: str | Path, log: ImuLog, *, topic: str = "/imu/data",
     """
     from rins_nav.bag import typestore as types
     from rins_nav.bag.writer import BagWriter
-    from rins_sim.ros import cdr
+    from rins_sim.wire import cdr
 
     out = Path(out)
     if out.exists():
@@ -326,62 +322,3 @@ def write_imu_bag(out: str | Path, log: ImuLog, *, topic: str = "/imu/data",
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     return out
-
-
-# --- the command ------------------------------------------------------------------------------
-
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """Options of ``rins bag import``."""
-    from rins_nav.verbs import paths
-
-    parser.add_argument("file", metavar="FILE", type=paths.path_arg,
-                        help="the log: one line per sample, a header line naming the columns")
-    parser.add_argument("--out", required=True, type=paths.path_arg, metavar="BAG",
-                        help="the bag directory to create")
-    parser.add_argument("--columns", metavar="T,GX,GY,GZ,AX,AY,AZ",
-                        help="the time, gyro and accelerometer columns: header names or "
-                             "1-based numbers (default: found by the header's names)")
-    parser.add_argument("--units", metavar="GYRO,ACCEL",
-                        help="rad/s|deg/s|deg/h,m/s^2|g (default rad/s,m/s^2); with --kind "
-                             "increment rad|deg,m/s (default rad,m/s)")
-    parser.add_argument("--kind", choices=("rate", "increment"), default="rate",
-                        help="rates and specific forces (default), or increments over the "
-                             "interval since the previous line")
-    parser.add_argument("--axes", default="frd", metavar="AXES",
-                        help="the logger's axes onto the sensor frame, as nav.imu_axes: frd "
-                             "(default), flu, rfu or e.g. 'y,x,-z'")
-    parser.add_argument("--time-unit", choices=tuple(TIME_UNITS), default="s",
-                        help="unit of the time column (default s)")
-    parser.add_argument("--topic", default="/imu/data", help="topic (default /imu/data)")
-    parser.add_argument("--frame-id", default="imu_link",
-                        help="header.frame_id (default imu_link; shared.sensor_frame_id)")
-
-
-def run(args: argparse.Namespace) -> int:
-    """Run ``rins bag import``; return the exit status.
-
-    Raises
-    ------
-    BagError, ConfigError
-    """
-    from rins_nav.verbs import paths
-
-    paths.input_file(args.file, "FILE")
-    paths.new_dir(args.out, "--out")
-    if not args.topic.startswith("/") or " " in args.topic:
-        raise ConfigError(f"--topic {args.topic!r}: expected an absolute topic name "
-                          "(e.g. /imu/data)")
-    log = read_log(args.file, columns=args.columns, units=args.units, kind=args.kind,
-                   axes=args.axes, time_unit=args.time_unit)
-    custom = {"rins.import": (f"{args.file} ({args.kind}, units "
-                              f"{args.units or 'default'}, axes {args.axes}, columns "
-                              f"{','.join(log.columns)}) stored in the sensor frame S (FRD)")}
-    out = write_imu_bag(args.out, log, topic=args.topic, frame_id=args.frame_id, custom=custom)
-    span = (log.t_ns[-1] - log.t_ns[0]) * 1e-9
-    rate = (log.t_ns.shape[0] - 1) / span if span > 0 else 0.0
-    print(f"rins bag import: {log.t_ns.shape[0]} samples ({span:.3f} s, {rate:.4g} Hz mean) "
-          f"from {args.file} (columns {', '.join(log.columns)}) into {out} ({args.topic}, "
-          f"frame_id {args.frame_id}, sensor frame FRD"
-          + ("; mean rates of the increments: navigate with nav.imu_output increment"
-             if args.kind == "increment" else "") + ")", file=sys.stderr)
-    return 0

@@ -287,8 +287,7 @@ class StreamConfig:
             vertical=vert, filter=filt, aiding=aiding, imu_axes=nv.imu_axes,
             imu_mounting_rpy_deg=tuple(nv.imu_mounting_rpy_deg),
             encoder_source=nv.encoder_source,
-            table_joint_names=table_joint_names(sc, int(units.shape[0]))
-            if nv.mode == "rins" and units.shape[0] in (1, 2) else ())
+            table_joint_names=_joint_names(sc, int(units.shape[0])))
 
     def output_indices(self) -> Int64Array:
         """Grid indices of the output rows: ``round(j imu_rate / output_rate)``, j >= 0."""
@@ -312,6 +311,30 @@ class StreamConfig:
                          earth_model=self.earth_model, coning_correction=self.coning_correction,
                          sculling_correction=self.sculling_correction, samples=self.samples,
                          **table, **self.vertical)
+
+
+def _joint_names(scenario: Scenario, n_axes: int) -> tuple[str, ...]:
+    """The table's joints in ``sensor_msgs/JointState``, outer to inner.
+
+    ``nav.table_joint_names``, else the rins turntable's for its number of axes.
+
+    Raises
+    ------
+    ConfigError
+        When the names given do not name each axis once.
+    """
+    from rins_sim.world.urdf import joint_names
+
+    if scenario.nav.mode != "rins" or n_axes == 0:
+        return ()
+    names = table_joint_names(scenario)
+    if not names:
+        return joint_names(n_axes) if n_axes in (1, 2) else ()
+    if len(names) != n_axes and scenario.nav.encoder_source == "joint_states":
+        raise ConfigError(f"nav.table_joint_names: {','.join(names)!r} names {len(names)} "
+                          f"joint(s), but the table has {n_axes} axis(es); rule: one joint per "
+                          "table axis, outer to inner")
+    return names
 
 
 def nav_earth_model(scenario: Scenario) -> EarthModel:

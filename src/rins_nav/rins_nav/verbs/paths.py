@@ -12,6 +12,7 @@ before a simulation, a node or a recorder has started.
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import tempfile
 from pathlib import Path
@@ -114,3 +115,17 @@ def input_file(path: str | Path, option: str) -> Path:
     if not os.access(p, os.R_OK):
         raise ConfigError(f"{option} {p}: cannot read it: permission denied")
     return p
+
+
+def origin_arg(text: str) -> tuple[float, float, float]:
+    """``LAT_DEG,LON_DEG,H_M`` (an argparse type): a WGS-84 origin of a local ENU frame."""
+    try:
+        lat, lon, h = (float(x) for x in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"{text!r}: expected LAT_DEG,LON_DEG,H_M (three numbers)") from None
+    if not (all(math.isfinite(v) for v in (lat, lon, h)) and abs(lat) <= 89.9
+            and abs(lon) <= 180.0):
+        raise argparse.ArgumentTypeError(f"{text!r}: latitude within +-89.9 deg, longitude "
+                                         "within +-180 deg, all finite")
+    return lat, lon, h

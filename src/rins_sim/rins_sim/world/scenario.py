@@ -1155,32 +1155,20 @@ def _cross_check(s: Scenario, cite: Cite | None = None,
         raise ConfigError(f"{cite('nav.odom_frame_id')} must be a frame id other than "
                           f"{cite('shared.body_frame_id')} and {cite('shared.sensor_frame_id')}")
     if knows("nav"):
-        _check_inputs(s, cite, knows("turntable"))
+        _check_inputs(s, cite)
 
 
-def table_joint_names(s: Scenario, n_axes: int) -> tuple[str, ...]:
+def table_joint_names(s: Scenario) -> tuple[str, ...]:
     """The table's joint names of ``nav.table_joint_names``, outer to inner.
 
-    Empty: the rins turntable's (:func:`rins_sim.world.urdf.joint_names`).
+    Empty when not given (the navigation then takes the rins turntable's,
+    :func:`rins_sim.world.urdf.joint_names`).
     """
-    from rins_sim.world.urdf import JOINT_NAMES
-
     text = s.nav.table_joint_names.strip()
-    if not text:
-        return JOINT_NAMES[:n_axes]
-    return tuple(x.strip() for x in text.split(","))
+    return tuple(x.strip() for x in text.split(",")) if text else ()
 
 
-def nav_table_axes(s: Scenario) -> int:
-    """Table axes the navigation uses (``nav.table_axes``, or the turntable section's)."""
-    if s.nav.config_source == "parameters":
-        return 0 if s.nav.table_axes == "none" else len(s.nav.table_axes.split(","))
-    from rins_sim.world.turntable import turntable_from_config
-
-    return int(turntable_from_config(s.turntable).n_axes)
-
-
-def _check_inputs(s: Scenario, cite: Cite, knows_table: bool) -> None:
+def _check_inputs(s: Scenario, cite: Cite) -> None:
     """``nav.imu_axes`` is an axes map; ``nav.table_joint_names`` names every table axis."""
     from rins_sim.world.frames import axes_map
 
@@ -1195,19 +1183,15 @@ def _check_inputs(s: Scenario, cite: Cite, knows_table: bool) -> None:
         raise ConfigError(f"{cite('nav.table_joint_names')}: expected distinct joint names, "
                           "outer to inner, separated by commas (e.g. 'table_outer_joint, "
                           "table_inner_joint')")
-    if nav.encoder_source != "joint_states" or nav.mode != "rins":
+    if nav.encoder_source != "joint_states" or nav.mode != "rins" or not text:
         return
-    if nav.config_source == "peers" and not knows_table:
-        return
-    n_axes = nav_table_axes(s)
-    if not text and n_axes > 2:  # pragma: no cover - tables have 1 or 2 axes
-        return
-    if text and len(names) != n_axes:
-        where = (cite("nav.table_axes") if nav.config_source == "parameters"
-                 else cite("turntable.scheme"))
-        raise ConfigError(f"{cite('nav.table_joint_names')} names {len(names)} joint(s), but "
-                          f"the table has {n_axes} axis(es) ({where}); rule: one joint per "
-                          "table axis, outer to inner")
+    if nav.config_source == "parameters":  # (peers: the table's axes are checked at start)
+        n_axes = 0 if nav.table_axes == "none" else len(nav.table_axes.split(","))
+        if len(names) != n_axes:
+            raise ConfigError(f"{cite('nav.table_joint_names')} names {len(names)} joint(s), "
+                              f"but the table has {n_axes} axis(es) "
+                              f"({cite('nav.table_axes')}); rule: one joint per table axis, "
+                              "outer to inner")
 
 
 def row_step(s: Scenario) -> int:

@@ -14,8 +14,10 @@ those are not distributions that pip could install.
 from __future__ import annotations
 
 import importlib.metadata as md
+import importlib.util
 import subprocess
 import sys
+from pathlib import Path
 
 HEADER = """\
 # Pinned Python environment of rins: ROS 2 Jazzy (the ros-jazzy-* wheels and the ros-* wheels
@@ -38,12 +40,14 @@ def main() -> int:
         for dist in md.distributions()
         if str(getattr(dist, "_path", "")).endswith(".egg-info")
     }
-    frozen = subprocess.run(
-        [sys.executable, "-m", "pip", "freeze", "--exclude-editable"],
-        capture_output=True,
-        text=True,
-        check=True,
-    ).stdout.splitlines()
+    # a venv made by uv has no pip: the bootstrap's uv freezes it (same output)
+    uv = Path(__file__).resolve().parents[1] / "build" / "uv" / "bin" / "uv"
+    has_pip = importlib.util.find_spec("pip") is not None
+    command = ([sys.executable, "-m", "pip", "freeze", "--exclude-editable"] if has_pip or
+               not uv.exists() else
+               [str(uv), "pip", "freeze", "--exclude-editable", "--python", sys.executable])
+    frozen = subprocess.run(command, capture_output=True, text=True, check=True
+                            ).stdout.splitlines()
     lines = [line for line in frozen if _norm(line.split("==")[0]) not in egg_infos]
     lines += [f"{tool}=={md.version(tool)}" for tool in PINNED_TOOLS]
     sys.stdout.write(HEADER)

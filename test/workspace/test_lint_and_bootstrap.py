@@ -38,7 +38,7 @@ def test_warm_bootstrap_does_nothing(command):
         timeout=600,
     )
     assert result.returncode == 0, result.stderr
-    assert "pip: requirements.lock already installed" in result.stderr
+    assert "install: requirements.lock already installed" in result.stderr, result.stderr
     assert "build: install/ up to date" in result.stderr, result.stderr
     assert "venv: .venv ok" in result.stderr, result.stderr
     assert "kernels: numba cache up to date" in result.stderr, result.stderr

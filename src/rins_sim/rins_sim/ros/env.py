@@ -65,16 +65,36 @@ def apply(environ: MutableMapping[str, str] | None = None) -> MutableMapping[str
     return env
 
 
-def test_domain_id(pid: int | None = None) -> int:
-    """Return an isolated ``ROS_DOMAIN_ID`` for a test run.
+#: Step between the domains of the parallel workers of one test run (pytest-xdist worker
+#: ``gwK`` takes the run's id + K * this, wrapped into the test range): ids given to
+#: different people that differ modulo this step never meet, for up to
+#: ``(TEST_DOMAIN_MAX - TEST_DOMAIN_MIN + 1) // TEST_WORKER_STRIDE`` = 5 workers each.
+TEST_WORKER_STRIDE = 40
 
-    The id is derived from the process id so that concurrent runs on one machine are very
-    likely to differ; ``$RINS_TEST_DOMAIN_ID`` overrides it.
+
+def test_worker_index(environ: MutableMapping[str, str] | None = None) -> int:
+    """Index K of this pytest-xdist worker (``PYTEST_XDIST_WORKER=gwK``); 0 outside xdist."""
+    env = os.environ if environ is None else environ
+    name = env.get("PYTEST_XDIST_WORKER", "")
+    return int(name[2:]) if name.startswith("gw") and name[2:].isdigit() else 0
+
+
+def test_domain_id(pid: int | None = None, worker: int | None = None) -> int:
+    """Return an isolated ``ROS_DOMAIN_ID`` for a test process.
+
+    The run's id is ``$RINS_TEST_DOMAIN_ID`` when set, else derived from the process id (of
+    the pytest-xdist run's controller when there is one: ``PYTEST_XDIST_TESTRUNUID``), so
+    that concurrent runs on one machine are very likely to differ. Worker K of a parallel run
+    adds K * :data:`TEST_WORKER_STRIDE` to it, wrapped into the test range, so the workers of
+    one run never share a domain. :func:`claim_test_domain` makes collisions between
+    concurrent runs impossible as well.
 
     Parameters
     ----------
     pid : int, optional
         Process id to derive the domain from; defaults to the current process.
+    worker : int, optional
+        The pytest-xdist worker index; defaults to :func:`test_worker_index`.
 
     Returns
     -------
@@ -86,6 +106,8 @@ def test_domain_id(pid: int | None = None) -> int:
     ValueError
         If ``$RINS_TEST_DOMAIN_ID`` is set but is not an integer in that range.
     """
+    span = TEST_DOMAIN_MAX - TEST_DOMAIN_MIN + 1
+    k = test_worker_index() if worker is None else worker
     override = os.environ.get(TEST_DOMAIN_ENV)
     if override:
         try:
@@ -98,9 +120,12 @@ def test_domain_id(pid: int | None = None) -> int:
                 f"[{TEST_DOMAIN_MIN}, {TEST_DOMAIN_MAX}]"
             )
             raise ValueError(msg)
-        return value
-    span = TEST_DOMAIN_MAX - TEST_DOMAIN_MIN + 1
-    return TEST_DOMAIN_MIN + (os.getpid() if pid is None else pid) % span
+        base = value - TEST_DOMAIN_MIN
+    elif pid is None and os.environ.get("PYTEST_XDIST_TESTRUNUID"):
+        base = int(os.environ["PYTEST_XDIST_TESTRUNUID"][:12], 16) % span
+    else:
+        base = (os.getpid() if pid is None else pid) % span
+    return TEST_DOMAIN_MIN + (base + k * TEST_WORKER_STRIDE) % span
 
 
 def apply_test(environ: MutableMapping[str, str] | None = None) -> int:
@@ -164,7 +189,10 @@ class DomainBusy(Exception):
 
 
 def _try_lock(domain_id: int, folder: Path, owner: str) -> int | None:
-    path = folder / f"domain-{domain_id}.lock"
+    return _try_lock_path(folder / f"domain-{domain_id}.lock", owner)
+
+
+def _try_lock_path(path: Path, owner: str) -> int | None:
     fd = os.open(path, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o600)
     try:
         fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
@@ -177,8 +205,12 @@ def _try_lock(domain_id: int, folder: Path, owner: str) -> int | None:
 
 
 def _holder(domain_id: int, folder: Path) -> str:
+    return _holder_path(folder / f"domain-{domain_id}.lock")
+
+
+def _holder_path(path: Path) -> str:
     try:
-        text = (folder / f"domain-{domain_id}.lock").read_text(errors="replace").strip()
+        text = path.read_text(errors="replace").strip()
     except OSError:
         text = ""
     return text or "owner unknown"
@@ -217,6 +249,43 @@ def claim_domain(domain_id: int | None, owner: str) -> DomainLock:
         if fd is not None:
             return DomainLock(d, fd, folder / f"domain-{d}.lock", True)
     raise DomainBusy(RUN_DOMAIN_MAX, f"all of {RUN_DOMAIN_MIN}..{RUN_DOMAIN_MAX} are held")
+
+
+def claim_test_domain(environ: MutableMapping[str, str] | None = None) -> DomainLock:
+    """Hold this test process's domain (:func:`test_domain_id`) and set ``ROS_DOMAIN_ID``.
+
+    The lock (``test-domain-<id>.lock`` beside the pipelines' locks, held until the process
+    ends) keeps two concurrent test runs apart even when their ids would meet: a derived id
+    held by another run moves on to the next free one; an id given by
+    ``$RINS_TEST_DOMAIN_ID`` (plus the worker's step) held by another run is refused.
+
+    Returns
+    -------
+    DomainLock
+
+    Raises
+    ------
+    DomainBusy
+        If the given id is held by another test run, or every test id is.
+    ValueError
+        If ``$RINS_TEST_DOMAIN_ID`` is malformed.
+    """
+    env = apply(environ)
+    first = test_domain_id()
+    given = bool(os.environ.get(TEST_DOMAIN_ENV))
+    folder = runtime_dir()
+    owner = f"test run, pid {os.getpid()}, worker {os.environ.get('PYTEST_XDIST_WORKER', '-')}"
+    span = TEST_DOMAIN_MAX - TEST_DOMAIN_MIN + 1
+    for step in range(1 if given else span):
+        d = TEST_DOMAIN_MIN + (first - TEST_DOMAIN_MIN + step) % span
+        path = folder / f"test-domain-{d}.lock"
+        fd = _try_lock_path(path, owner)
+        if fd is not None:
+            env["ROS_DOMAIN_ID"] = str(d)
+            return DomainLock(d, fd, path, not given)
+    if given:
+        raise DomainBusy(first, _holder_path(folder / f"test-domain-{first}.lock"))
+    raise DomainBusy(first, f"all of {TEST_DOMAIN_MIN}..{TEST_DOMAIN_MAX} are held")
 
 
 apply()

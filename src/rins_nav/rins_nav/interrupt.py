@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import gc
 import signal
+import sys
 import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -28,6 +29,7 @@ from types import FrameType
 
 _REQUESTED = threading.Event()
 _ACTIVE = threading.Event()  # inside stop_on_signals
+_ENTRY: list[FrameType] = []  # the frames that entered stop_on_signals, innermost last
 
 
 def requested() -> bool:
@@ -45,13 +47,19 @@ def check() -> None:
 
 
 def _harmful(frame: FrameType | None) -> bool:
-    """``frame`` or a caller of it is a gc callback, an import or exec'd source."""
+    """``frame`` or a caller of it is a gc callback, an import or exec'd source.
+
+    Only the command's own frames count, up to the one that entered
+    :func:`stop_on_signals`: what called the command (``python -c``, a test runner's worker
+    that exec'd its own source) is not where the signal landed.
+    """
+    entry = _ENTRY[-1] if _ENTRY else None
     codes = set()
     for cb in gc.callbacks:
         code = getattr(getattr(cb, "__func__", cb), "__code__", None)
         if code is not None:
             codes.add(code)
-    while frame is not None:
+    while frame is not None and frame is not entry:
         name = frame.f_code.co_filename
         if frame.f_code in codes or name == "<string>" or name.startswith("<frozen importlib"):
             return True
@@ -74,6 +82,7 @@ def stop_on_signals() -> Iterator[None]:
     command in this process is forgotten on the way in.
     """
     _REQUESTED.clear()
+    _ENTRY.append(sys._getframe(2))  # past contextlib's __enter__: the with statement's frame
     previous = {signal.SIGTERM: signal.signal(signal.SIGTERM, _handler)}
     if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
         previous[signal.SIGINT] = signal.signal(signal.SIGINT, _handler)
@@ -82,5 +91,6 @@ def stop_on_signals() -> Iterator[None]:
         yield
     finally:
         _ACTIVE.clear()
+        _ENTRY.pop()
         for s, h in previous.items():
             signal.signal(s, h)

@@ -78,3 +78,36 @@ def test_allan_of_a_bag(tmp_path, capsys):
 def test_allan_refuses_both_or_neither(capsys):
     assert cli.main(["allan"]) == 2
     assert "either a BAG or --params" in capsys.readouterr().err
+
+
+def test_allan_of_a_driver_recording_rins_did_not_write(tmp_path, capsys):
+    """A bag written by a plain rosbags script: a driver's topic name, REP 103 axes, host-side
+    stamps jittering by +-3 % around its 100 Hz clock, white noise of a known density: the
+    fitted white noise is that density; two IMU topics need --imu-topic."""
+    from rins_testing import foreign_bag as fb
+
+    rng = np.random.default_rng(11)
+    n, rate = 40_000, 100.0
+    arw = 0.5 * math.pi / 180.0 / 60.0  # 0.5 deg/sqrt(h) in rad/sqrt(s)
+    w = rng.standard_normal((n, 3)) * arw * math.sqrt(rate)
+    f = np.array([0.0, 0.0, -9.80665]) + rng.standard_normal((n, 3)) * 1e-3
+    stamps = (1_700_000_000 * 10**9 + np.arange(n) * 10**7
+              + rng.integers(-300_000, 300_000, n)).tolist()
+    store = fb.typestore()
+    msgs = fb.imu_messages(store, stamps, w, f, axes="flu", frame_id="xsens_imu")
+    fb.write_bag(tmp_path / "drv", [fb.Topic("/xsens/imu/data_raw", "sensor_msgs/msg/Imu",
+                                             msgs)])
+    out = tmp_path / "a"
+    assert cli.main(["allan", str(tmp_path / "drv"), "--out", str(out), "--no-progress"]) == 0
+    rep = json.loads((out / "allan.json").read_text())
+    assert rep["source"].endswith("/xsens/imu/data_raw") and rep["samples"] == n
+    for a in rep["axes"]["gyro"]:
+        assert a["white"]["value"] == pytest.approx(0.5, rel=0.1)
+    capsys.readouterr()
+    fb.write_bag(tmp_path / "two", [fb.Topic("/a/imu", "sensor_msgs/msg/Imu", msgs),
+                                    fb.Topic("/b/imu", "sensor_msgs/msg/Imu", msgs)])
+    assert cli.main(["allan", str(tmp_path / "two"), "--out", str(out), "--no-progress"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--imu-topic" in err[0] and "/a/imu" in err[0]
+    assert cli.main(["allan", str(tmp_path / "two"), "--imu-topic", "/b/imu", "--out",
+                     str(out), "--no-progress"]) == 0

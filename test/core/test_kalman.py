@@ -43,17 +43,21 @@ def test_triad_recovers_a_known_attitude():
     assert np.max(np.abs(err)) < 1e-12
 
 
+@pytest.mark.parametrize("method", ["analytic", "inertial"])
 @pytest.mark.parametrize("case", [CINS, [], ["turntable.axis=z"]], ids=["cins", "rins_x",
                                                                        "rins_z_carousel"])
-def test_coarse_alignment_heading_equals_the_gyrocompass_theory(case):
+def test_coarse_alignment_heading_equals_the_gyrocompass_theory(case, method):
     """Noise-free gyro bias only: the heading error after ``align_s`` is the closed form
     ``-atan2(eps_E, omega_ie cos L + eps_N)`` of the body-averaged bias (carouseling); the
-    tilt is exact. Fixed IMU: the whole bias; about x: its x part; about z (vertical): 0."""
+    tilt is exact. Fixed IMU: the whole bias; about x: its x part; about z (vertical): 0.
+    The inertial-frame method adds the vertical bias's drift over the window (``5/9 eps_D
+    T``) and tilts the end by its north bias's (``5/8 eps_N T``); it equals the closed form
+    to first order."""
     bias_dph = np.array([2.0, -1.5, 1.0])
     sc = scenario("shared.duration_s=125.0", "shared.heading_deg=30.0", "nav.align_s=120.0",
                   f"imu.gyro_bias_dph=[{bias_dph[0]}, {bias_dph[1]}, {bias_dph[2]}]",
                   "imu.accel_bias_mps2=[0.0, 0.0, 0.0]", "imu.gyro_arw_dpsh=0.0",
-                  "imu.accel_vrw_mpsph=0.0", *case)
+                  "imu.accel_vrw_mpsph=0.0", f"nav.align_method={method}", *case)
     r = run_offline(sc, open_loop=False)
     assert r.filter_final is not None and r.filter_final["aligned_at_s"] == 120.0
     i = int(np.nonzero(r.t_s == 120.0)[0][0])
@@ -64,14 +68,85 @@ def test_coarse_alignment_heading_equals_the_gyrocompass_theory(case):
         cbs = turntable_from_config(sc.turntable).C_bs(t)
     else:
         cbs = np.broadcast_to(np.eye(3), (t.shape[0], 3, 3))
-    theory = alignment_theory(world.truth(np.array([120.0])).C_nb[0], cbs, bias_dph * DPH,
-                              math.radians(sc.world.latitude_deg), WGS84_OMEGA_IE_RPS)
-    assert abs(err[2] - theory) < 1e-5 + 1e-4 * abs(theory)
-    assert np.max(np.abs(err[:2])) < 1e-7
-    if case == ["turntable.axis=z"]:
-        assert abs(theory) < 1e-6
+    C_nb = world.truth(np.array([120.0])).C_nb[0]
+    lat = math.radians(sc.world.latitude_deg)
+    window = 120.0 if method == "inertial" else 0.0
+    theory = alignment_theory(C_nb, cbs, bias_dph * DPH, lat, WGS84_OMEGA_IE_RPS,
+                              window_s=window)
+    gyrocompass = alignment_theory(C_nb, cbs, bias_dph * DPH, lat, WGS84_OMEGA_IE_RPS)
+    if method == "analytic":
+        assert abs(err[2] - theory) < 1e-5 + 1e-4 * abs(theory)
+        assert np.max(np.abs(err[:2])) < 1e-7
     else:
-        assert abs(theory) > math.radians(1.0)  # the check is not vacuous
+        drift = theory - gyrocompass  # 5/9 eps_D T: the second-order rest is within 0.2 of it
+        assert abs(err[2] - theory) < 2e-5 + 2e-3 * abs(theory) + 0.2 * abs(drift)
+        eps_n = C_nb @ np.mean(cbs, axis=0) @ (bias_dph * DPH)
+        assert abs(err[0] - 5.0 / 8.0 * 120.0 * eps_n[0]) < 0.05 * abs(eps_n[0]) * 120.0 + 5e-6
+    if case == ["turntable.axis=z"]:
+        assert abs(gyrocompass) < 1e-6
+    else:
+        assert abs(gyrocompass) > math.radians(1.0)  # the check is not vacuous
+    if case == CINS and method == "inertial":
+        assert abs(theory - gyrocompass) > 2e-4  # the drift term is tested, not negligible
+
+
+def _sway(method: str, *items: str):
+    """300 s at the pier: the marine sea state at zero speed (roll 5 deg / 10 s, pitch 2 deg /
+    7 s, yaw 1.5 deg / 12 s, heave 1 m / 8 s), a coarse alignment over all of it."""
+    sc = scenario("shared.duration_s=301.0", "shared.heading_deg=30.0",
+                  "shared.trajectory=marine", "shared.speed_mps=0.0",
+                  "shared.straight_s=100000.0", "nav.align_s=300.0", "nav.output_rate_hz=1.0",
+                  f"nav.align_method={method}", *items)
+    r = run_offline(sc, open_loop=False)
+    i = int(np.nonzero(r.t_s == 300.0)[0][0])
+    return sc, r.errors.attitude_rad[i], np.sqrt(np.diagonal(r.filter_cov[i]))
+
+
+NAV_GRADE = ["imu.gyro_bias_dph=[0.01, -0.008, 0.012]",
+             "imu.accel_bias_mps2=[0.00049, -0.000392, 0.000441]"]
+
+
+def test_on_a_swaying_base_the_inertial_alignment_holds_and_the_analytic_one_does_not():
+    """Noise-free navigation-grade biases, fixed IMU: the sea's rates (whose mean over the
+    window is (end - start) / T, 60 deg/h for 5 deg of roll over 300 s against the Earth's
+    12 deg/h) throw the mean-rate gyrocompass tens of degrees off; the inertial frame's
+    apparent gravity gives the heading the bound of the biases allows."""
+    no_noise = ("imu.gyro_arw_dpsh=0.0", "imu.accel_vrw_mpsph=0.0")
+    sc, e_in, _ = _sway("inertial", *CINS, *NAV_GRADE, *no_noise)
+    _, e_an, _ = _sway("analytic", *CINS, *NAV_GRADE, *no_noise)
+    world = World.from_scenario(sc)
+    lat = math.radians(sc.world.latitude_deg)
+    C_nb = world.truth(np.array([300.0])).C_nb[0]
+    bound = alignment_theory(C_nb, np.eye(3)[None], np.array([0.01, -0.008, 0.012]) * DPH, lat,
+                             WGS84_OMEGA_IE_RPS,
+                             accel_bias_s_mps2=np.array([0.00049, -0.000392, 0.000441]),
+                             g_mps2=9.7967, window_s=300.0)
+    assert abs(e_in[2] - bound) < 0.05 * abs(bound) + math.radians(0.002), (e_in, bound)
+    assert abs(bound) > math.radians(0.005)
+    assert abs(e_an[2]) > math.radians(10.0)  # the analytic one fails there
+    assert np.max(np.abs(e_in[:2])) < 1e-4
+
+
+@pytest.mark.parametrize("case", [CINS, ["turntable.axis=z"]], ids=["fixed", "carousel"])
+def test_after_the_alignment_the_filter_sigma_covers_the_error_on_a_swaying_base(case):
+    """The presets' noise and errors (21 states: the table rate times the scale factors is
+    in the model), MEMS and navigation grade: the heading and tilt errors at the end of the
+    coarse alignment are within 3 sigma of the covariance the filter starts from."""
+    for preset in ("config/presets/adis16465_1.yaml", "config/presets/fog_navigation_grade.yaml"):
+        sc = load_scenario(["config/default.yaml", preset],
+                           ["nav.filter=ekf", "nav.filter_states=21", "shared.duration_s=121.0",
+                            "shared.heading_deg=30.0", "shared.trajectory=marine",
+                            "shared.speed_mps=0.0", "shared.straight_s=100000.0",
+                            "nav.align_s=120.0", "nav.output_rate_hz=1.0", *case])
+        r = run_offline(sc, open_loop=False)
+        i = int(np.nonzero(r.t_s == 120.0)[0][0])
+        err = r.errors.attitude_rad[i]
+        sig = np.sqrt(np.diagonal(r.filter_cov[i]))[:3]
+        assert np.all(np.abs(err) < 3.0 * sig), (preset, err, sig)
+        # the heading error and the east gyro bias are tied (the coarse alignment's own
+        # error): the fine filter must not take the zero residual for heading knowledge
+        P = r.filter_cov[i]
+        assert abs(P[2, 9:12]).max() > 0.0
 
 
 # -- self-calibration -----------------------------------------------------------------------
@@ -166,7 +241,9 @@ def test_filter_covariance_matches_the_ensemble_nees():
     (["nav.fix_rate_hz=1.0"], "nav.filter"),
     (["nav.filter=ekf", "nav.filter_propagation_hz=2.5"], "whole multiple"),
     (["nav.filter=ekf", "nav.fix_rate_hz=0.3"], "nav.filter_rate_hz"),
-    (["nav.filter=ekf", "nav.align_s=60.0", "shared.trajectory=marine"], "stationary"),
+    (["nav.filter=ekf", "nav.align_s=60.0", "shared.trajectory=marine"], "one place"),
+    (["nav.filter=ekf", "nav.zupt=always", "shared.trajectory=marine", "shared.speed_mps=0.0"],
+     "stationary"),
     (["nav.filter=ekf", "nav.zupt=align"], "nav.align_s"),
     (["nav.filter=ekf", "nav.vertical_channel=aided"], "aided"),
     (["nav.filter=ekf", "nav.fix_outage_s=[100.0, 50.0]"], "before"),

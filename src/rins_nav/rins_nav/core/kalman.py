@@ -47,15 +47,33 @@ added to the compensation applied to every later sample, and the state is reset 
 * body velocity: ``z = C_bn,est v_est - v_b,meas``,
   ``H = [C_bn [v x], C_bn, 0 ...]``.
 
-Alignment (``nav.align_s > 0``): over the first ``align_s`` the samples are turned into the
-body frame with the encoder (``C_bs`` at mid-interval; the table rate, from the encoder
-increments, taken out of the gyro) and averaged; the body attitude follows from the mean
-specific force and Earth rate (TRIAD: levelling from the accelerometers, heading by
-gyrocompassing). With a fixed IMU the heading error is about
-``-epsilon_E / (omega_ie cos L)``; on a turning table the sensor biases are averaged in the
-body frame (carouseling) and only their part along a rotation axis remains
-(:func:`alignment_theory`). The filter then starts (fine alignment, with zero-velocity
-updates for ``nav.fine_align_s`` when ``nav.zupt: align``).
+Alignment (``nav.align_s > 0``), ``nav.align_method``:
+
+* ``inertial`` (default): the apparent gravity traced in the inertial frame over the window
+  (:class:`_InertialAligner`): the gyros give the sensor's attitude against its own start
+  ``C_s0s(t)`` (sway, table and Earth rate included), the accelerometers the integrated
+  specific force in that frame, ``V_s0(t)``; in the start's navigation frame the integral
+  of gravity turned by the Earth, ``V_n0(t)``, is closed form; the rotation between them
+  (Wahba's problem over the window) gives the attitude. A base that sways at one place
+  (a ship at the pier, an engine running, people boarding) only adds its bounded velocity
+  changes, so it holds where the mean rates do not.
+* ``analytic``: over the window the samples are turned into the body frame with the
+  encoder (``C_bs`` at mid-interval; the table rate, from the encoder increments, taken
+  out of the gyro) and averaged; the body attitude follows from the mean specific force
+  and Earth rate (TRIAD: levelling from the accelerometers, heading by gyrocompassing). On
+  a swaying base the sea's rates do not average out (their mean is the attitude change
+  over the window divided by it).
+
+Both have the errors of :func:`alignment_errors` to first order (the bound of
+:func:`alignment_theory`): tilt ``-nabla_E / g``, ``nabla_N / g``; heading
+``-eps_E / (omega_ie cos L) + nabla_E tan L / g`` of the sensor errors averaged in N over
+the window (carouseling averages them: only their part along a rotation axis remains); the
+inertial method also carries its gyros' drift to the end of the window (``5/8 eps_N T``
+tilt, ``5/9 eps_D T`` heading). The filter then starts (fine alignment, with
+zero-velocity updates for ``nav.fine_align_s`` when ``nav.zupt: align``) from the
+covariance of those errors: the map of the sensor errors' prior plus the noise and sway
+terms (:func:`alignment_noise_var`), with the cross-covariance to the sensor-error states
+(the heading error and the east gyro bias are tied).
 """
 
 from __future__ import annotations
@@ -116,6 +134,8 @@ class FilterConfig:
     vertical_fixed : bool
         The navigator holds the down velocity and the height.
     omega_ie_rps : float
+    align_method : {"inertial", "analytic"}
+        The coarse alignment (``nav.align_method``).
     """
 
     n_states: int
@@ -135,6 +155,7 @@ class FilterConfig:
     p0_sigma: FloatArray
     vertical_fixed: bool
     omega_ie_rps: float
+    align_method: str = "inertial"
 
     @classmethod
     def from_scenario(cls, scenario: Any, omega_ie_rps: float) -> FilterConfig:
@@ -189,7 +210,7 @@ class FilterConfig:
                             if nv.velocity_aiding_rate_hz > 0.0 else 0),
             velocity_sigma_mps=float(nv.velocity_aiding_sigma_mps), q_psd=q,
             p0_sigma=p0[:n], vertical_fixed=nv.vertical_channel == "fixed",
-            omega_ie_rps=float(omega_ie_rps))
+            omega_ie_rps=float(omega_ie_rps), align_method=nv.align_method)
 
 
 def _rss(value: Any, sigma: Any) -> FloatArray:
@@ -288,15 +309,22 @@ def triad(f_b: ArrayLike, omega_b: ArrayLike, lat_rad: float, omega_ie_rps: floa
 
 
 def alignment_theory(C_nb: ArrayLike, C_bs: ArrayLike, gyro_bias_s_rps: ArrayLike,
-                     lat_rad: float, omega_ie_rps: float) -> float:
-    """Heading error of a coarse alignment from a constant gyro bias [rad].
+                     lat_rad: float, omega_ie_rps: float, *,
+                     accel_bias_s_mps2: ArrayLike | None = None, g_mps2: float = 9.80665,
+                     window_s: float = 0.0) -> float:
+    """Heading error of a coarse alignment from constant sensor errors [rad]: the bound.
 
-    The bias seen in the body frame is the mean of ``C_bs b_g`` over the alignment (the
-    carouseling average: ``b_g`` itself for a fixed IMU, its part along the rotation axis for
-    whole turns about one axis); the gyrocompass takes north from the horizontal rate
-    ``(omega_ie cos L + epsilon_N, epsilon_E)``, so the heading error is
-    ``-atan2(epsilon_E, omega_ie cos L + epsilon_N)``, about ``-epsilon_E / (omega_ie cos L)``
-    for a small bias.
+    The bias seen in N is the mean of ``C_nb C_bs b`` over the alignment (the carouseling
+    average: ``b`` itself for a fixed IMU, its part along the rotation axis for whole turns
+    about one axis). The gyrocompass takes north from the horizontal rate
+    ``(omega_ie cos L + eps_N, eps_E)``, so the heading error is
+    ``-atan2(eps_E, omega_ie cos L + eps_N)``, about ``-eps_E / (omega_ie cos L)`` for a small
+    bias; an accelerometer bias tilts the vertical by ``psi_N = -nabla_E / g``, through which
+    the vertical Earth rate adds ``+nabla_E tan L / g``; the inertial-frame method
+    (``window_s`` its window ``T``) also carries the vertical gyro bias's drift from the
+    epoch its fit represents to the end, ``+5/9 eps_D T``:
+
+    ``psi_D = -atan2(eps_E, omega_ie cos L + eps_N) + nabla_E tan L / g + 5/9 eps_D T``.
 
     Parameters
     ----------
@@ -305,18 +333,131 @@ def alignment_theory(C_nb: ArrayLike, C_bs: ArrayLike, gyro_bias_s_rps: ArrayLik
     C_bs : array_like, shape (n, 3, 3)
         Sensor-to-body DCM at the alignment's samples (evenly spaced).
     gyro_bias_s_rps : array_like, shape (3,)
-        Gyro bias, sensor axes [rad/s].
+        Gyro bias, sensor axes [rad/s] (on a turning table, the scale factors and
+        misalignments times the table rate too).
     lat_rad, omega_ie_rps : float
+    accel_bias_s_mps2 : array_like, shape (3,), optional
+        Accelerometer bias, sensor axes [m/s^2].
+    g_mps2 : float
+        Gravity [m/s^2].
+    window_s : float
+        The window of an inertial-frame alignment [s]; 0 for the analytic method.
 
     Returns
     -------
     float
         The heading (down) component of the attitude error ``psi`` [rad].
     """
-    b_b = np.mean(np.asarray(C_bs, dtype=float) @ np.asarray(gyro_bias_s_rps, dtype=float),
-                  axis=0)
-    eps_n = np.asarray(C_nb, dtype=float) @ b_b
-    return float(-math.atan2(eps_n[1], omega_ie_rps * math.cos(lat_rad) + eps_n[0]))
+    C = np.asarray(C_nb, dtype=float)
+    M = C @ np.mean(np.asarray(C_bs, dtype=float), axis=0)
+    eps_n = M @ np.asarray(gyro_bias_s_rps, dtype=float)
+    out = float(-math.atan2(eps_n[1], omega_ie_rps * math.cos(lat_rad) + eps_n[0]))
+    if accel_bias_s_mps2 is not None:
+        out += float((M @ np.asarray(accel_bias_s_mps2, dtype=float))[1]) * math.tan(
+            lat_rad) / g_mps2
+    return out + INERTIAL_HEADING_DRIFT * window_s * float(eps_n[2])
+
+
+INERTIAL_GYRO_NOISE = 1.14
+"""Heading noise of the inertial-frame fit in units of ``ARW / (omega_ie cos L sqrt(T))``
+(the least-squares fit of the window's apparent gravity with uniform weights; 1.0 for the
+mean rate of the analytic method)."""
+INERTIAL_VEL_NOISE = 3.91
+"""Heading noise of the fit from the accelerometers' white noise, in units of
+``VRW / (g omega_ie cos L T^1.5)``."""
+SWAY_CORRELATION_S = 10.0
+"""Correlation time assumed for the base's velocity changes over the window [s] (a ship's
+sway and heave periods are 5-15 s)."""
+
+
+INERTIAL_TILT_DRIFT = 5.0 / 8.0
+"""Tilt about N at the end of an inertial-frame window per unit north gyro bias and unit
+window length (measured noise-free, the same at 60 and 120 s: ``psi_N = 5/8 eps_N T``)."""
+INERTIAL_HEADING_DRIFT = 5.0 / 9.0
+"""Heading at the end of an inertial-frame window per unit vertical gyro bias and window
+length (``psi_D = 5/9 eps_D T``)."""
+
+
+def alignment_errors(M: FloatArray, Mw: FloatArray, Mf: FloatArray, lat_rad: float,
+                     g_mps2: float, omega_ie_rps: float, n_states: int,
+                     drift_s: float = 0.0) -> FloatArray:
+    """First-order attitude errors of a coarse alignment per unit sensor error.
+
+    Levelling takes the vertical from the mean specific force, so an accelerometer bias
+    ``nabla`` (in N) tilts the attitude by ``psi_N = -nabla_E / g``, ``psi_E = nabla_N / g``;
+    gyrocompassing takes north from the horizontal Earth rate, so an east gyro bias
+    ``eps_E`` and the vertical Earth rate seen through the north tilt turn the heading by
+    ``psi_D = -eps_E / (omega_ie cos L) - psi_N tan L``. The analytic and the inertial-frame
+    method share these errors to first order (the same information: gravity, and the
+    Earth's turn). The inertial-frame method also carries the gyros' drift from the epoch
+    its fit represents to the end of the window (``drift_s`` = the window ``T``): a north
+    bias tilts the end attitude by :data:`INERTIAL_TILT_DRIFT` ``eps_N T`` about N, a
+    vertical bias turns the heading by :data:`INERTIAL_HEADING_DRIFT` ``eps_D T`` (the east
+    bias's drift is taken into the heading's ``eps_E`` term).
+
+    Parameters
+    ----------
+    M, Mw, Mf : ndarray, shape (3, 3)
+        Means over the window of ``C_ns``, ``C_ns diag(omega_is_s)``, ``C_ns diag(f_s)``:
+        a bias ``b`` in S is ``M b`` in N (the carouseling average), a scale-factor error
+        ``k`` of the gyros ``Mw k``, of the accelerometers ``Mf k``.
+    lat_rad, g_mps2, omega_ie_rps : float
+    n_states : int
+        The filter's states (15: biases; 21: and scale factors).
+    drift_s : float
+        The window of an inertial-frame alignment [s] (0 for the analytic method).
+
+    Returns
+    -------
+    ndarray, shape (3, n_states)
+        ``psi = J x`` for the error state ``x`` (its navigation part 0).
+    """
+    cl = max(math.cos(lat_rad), 1e-3)
+    E_g = np.zeros((3, 3))
+    if omega_ie_rps > 0.0:
+        E_g[2, 1] = -1.0 / (omega_ie_rps * cl)
+    E_a = np.zeros((3, 3))
+    E_a[0, 1] = -1.0 / g_mps2
+    E_a[1, 0] = 1.0 / g_mps2
+    E_a[2, 1] = math.tan(lat_rad) / g_mps2
+    E_g[0, 0] = INERTIAL_TILT_DRIFT * drift_s
+    E_g[2, 2] = INERTIAL_HEADING_DRIFT * drift_s
+    J = np.zeros((3, n_states))
+    J[:, BG] = E_g @ M
+    J[:, BA] = E_a @ M
+    if n_states >= 21:
+        J[:, KG] = E_g @ Mw
+        J[:, KA] = E_a @ Mf
+    return J
+
+
+def alignment_noise_var(cfg: FilterConfig, lat_rad: float, g_mps2: float,
+                        omega_ie_rps: float, T_s: float, sway_mps: float,
+                        k_gyro: float, k_vel: float, walk: float = 1.0) -> FloatArray:
+    """Variance of the attitude errors of a coarse alignment from noise and sway [rad^2].
+
+    Gyro white noise ``N`` (``nav.filter``'s angle random walk) leaves the heading off by
+    ``k_gyro N / (omega_ie cos L sqrt(T))`` and, integrated over the window (``walk`` 1: the
+    inertial-frame method), the attitude at its end off by a random walk ``N sqrt(T)``;
+    accelerometer white noise (``VRW``) tilts it by ``2.1 VRW / (g sqrt(T))`` and turns the
+    heading by ``k_vel VRW / (g omega_ie cos L T^1.5)``; a base whose horizontal velocity
+    changes by ``sway_mps`` RMS (the fit's residual) adds ``17.9 s / (g omega_ie cos L T^2
+    sqrt(T / tau))`` to the heading and ``6.9 s / (g T sqrt(T / tau))`` to the tilt (least
+    squares of the regressors ``t`` and ``t^2 / 2``, ``T / tau`` independent samples, ``tau`` =
+    :data:`SWAY_CORRELATION_S`).
+    Returns ``[tilt_N, tilt_E, heading]`` variances (each at least ``1e-12``).
+    """
+    N = math.sqrt(float(cfg.q_psd[0]))
+    vrw = math.sqrt(float(cfg.q_psd[1]))
+    wc = max(omega_ie_rps * math.cos(lat_rad), 1e-12)
+    T = max(T_s, 1e-6)
+    m = max(T / SWAY_CORRELATION_S, 1.0)
+    tilt = ((2.1 * vrw / (g_mps2 * math.sqrt(T))) ** 2 + walk * (1.1 * N * math.sqrt(T)) ** 2
+            + (6.9 * sway_mps / (g_mps2 * T * math.sqrt(m))) ** 2)
+    head = ((k_gyro * N / (wc * math.sqrt(T))) ** 2 + walk * (N * math.sqrt(T)) ** 2
+            + (k_vel * vrw / (g_mps2 * wc * T ** 1.5)) ** 2
+            + (17.9 * sway_mps / (g_mps2 * wc * T * T * math.sqrt(m))) ** 2)
+    return np.maximum(np.array([tilt, tilt, head]), 1e-12)
 
 
 class _Aligner:
@@ -329,6 +470,9 @@ class _Aligner:
         self.sum_w = np.zeros(3)
         self.time_s = 0.0
         self.t_last = 0.0
+        self.c_sum = np.zeros((3, 3))
+        self.cw_sum = np.zeros((3, 3))
+        self.cf_sum = np.zeros((3, 3))
 
     def add(self, t: FloatArray, w: FloatArray, f: FloatArray, ang: FloatArray | None,
             ang_before: FloatArray) -> None:
@@ -351,9 +495,193 @@ class _Aligner:
         self.sum_w = np.cumsum(np.vstack([self.sum_w, w_b * h[:, None]]), axis=0)[-1]
         self.sum_f = np.cumsum(np.vstack([self.sum_f, f_b * h[:, None]]), axis=0)[-1]
         self.time_s = float(np.cumsum(np.concatenate([[self.time_s], h]))[-1])
+        # what the sensor errors' effect depends on (the covariance; not the attitude)
+        c = (c_m if self.n_axes and ang is not None
+             else np.broadcast_to(np.eye(3), (t.shape[0], 3, 3)))
+        self.c_sum += np.einsum("nij,n->ij", c, h)
+        self.cw_sum += np.einsum("nij,nj,n->ij", c, w, h)
+        self.cf_sum += np.einsum("nij,nj,n->ij", c, f, h)
+
+    def means(self) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """Means over the window of ``C_bs``, ``C_bs diag(omega_is_s)``, ``C_bs diag(f_s)``."""
+        T = max(self.time_s, 1e-9)
+        return self.c_sum / T, self.cw_sum / T, self.cf_sum / T
 
     def attitude(self, lat_rad: float, omega_ie_rps: float) -> FloatArray:
         return triad(self.sum_f / self.time_s, self.sum_w / self.time_s, lat_rad, omega_ie_rps)
+
+
+class _InertialAligner:
+    """Coarse alignment in the inertial frame: the apparent gravity traced over the window.
+
+    The sensor frame at the start, ``s0``, and the navigation frame at the start, ``n0``,
+    are both fixed in inertial space. The gyros (which measure the rate against inertial
+    space, table and sway included) give ``C_s0s(t)`` by integration; the accelerometers'
+    specific force taken into ``s0`` and integrated is ``V_s0(t) = int C_s0s f_s dt``. In
+    ``n0`` the specific force of a body held at a place on the turning Earth is gravity
+    turned about the polar axis, ``f_n0(t) = R(u, omega_ie t) [0, 0, -g]``, ``u = [cos L, 0,
+    -sin L]``, whose integral ``V_n0(t)`` is closed form. The two differ by the base's
+    velocity change (sway, heave, people boarding: bounded, with zero mean at a fixed
+    place), so ``C_n0s0`` is the rotation that best maps the ``V_s0(t_j)`` onto the
+    ``V_n0(t_j)`` over the window (Wahba's problem, solved by SVD), and the attitude at the
+    end is ``C_ns(T) = R(u, omega_ie T)^T C_n0s0 C_s0s(T)``.
+
+    The integration is sequential, sample by sample in Python floats (quaternion, rotation
+    compensation of the velocity increment), so the result does not depend on how the
+    samples were grouped into calls. Instantaneous samples (``rate`` output) are integrated
+    with the trapezoid rule, mean samples (``increment`` output) as the means they are.
+    """
+
+    KEEP_S = 0.05
+    """Spacing of the ``V_s0(t_j)`` kept for the fit [s]."""
+
+    def __init__(self, instantaneous: bool) -> None:
+        self.instantaneous = instantaneous
+        self.q = [1.0, 0.0, 0.0, 0.0]  # C_s0s as a quaternion (w, x, y, z)
+        self.v = [0.0, 0.0, 0.0]
+        self.t_last = 0.0
+        self.prev: tuple[list[float], list[float]] | None = None
+        self.inc = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)  # the last interval's dtheta, dv
+        self.t_keep: list[float] = []
+        self.v_keep: list[tuple[float, float, float]] = []
+        self.c_sum = np.zeros((3, 3))  # time integrals of C_s0s (the biases' average), of
+        self.cw_sum = np.zeros((3, 3))  # C_s0s diag(omega_is_s) and C_s0s diag(f_s) (the
+        self.cf_sum = np.zeros((3, 3))  # scale factors'), from the kept samples
+        self.c_last_t = 0.0
+        self.time_s = 0.0
+        self.angles_end: FloatArray | None = None
+
+    def add(self, t: FloatArray, w: FloatArray, f: FloatArray, ang: FloatArray | None,
+            ang_before: FloatArray) -> None:
+        """Add samples (rates [rad/s], specific force [m/s^2], sensor axes)."""
+        q0, q1, q2, q3 = self.q
+        vx, vy, vz = self.v
+        t_last = self.t_last
+        prev = self.prev
+        inc = self.inc
+        t_next = (self.t_keep[-1] + self.KEEP_S) if self.t_keep else self.KEEP_S
+        for tk, wk, fk in zip(t.tolist(), w.tolist(), f.tolist(), strict=True):
+            h = tk - t_last
+            if self.instantaneous and prev is not None:
+                wx = 0.5 * (prev[0][0] + wk[0]) * h
+                wy = 0.5 * (prev[0][1] + wk[1]) * h
+                wz = 0.5 * (prev[0][2] + wk[2]) * h
+                fx = 0.5 * (prev[1][0] + fk[0]) * h
+                fy = 0.5 * (prev[1][1] + fk[1]) * h
+                fz = 0.5 * (prev[1][2] + fk[2]) * h
+            else:
+                wx, wy, wz = wk[0] * h, wk[1] * h, wk[2] * h
+                fx, fy, fz = fk[0] * h, fk[1] * h, fk[2] * h
+            prev = (wk, fk)
+            # velocity increment in s0: rotation-compensated (dv + 1/2 dtheta x dv) and sculling
+            # (1/12 (dtheta_prev x dv + dv_prev x dtheta)), by C_s0s at the interval's start
+            a1, a2, a3, b1, b2, b3 = inc
+            dx = fx + 0.5 * (wy * fz - wz * fy) + (a2 * fz - a3 * fy + b2 * wz - b3 * wy) / 12.0
+            dy = fy + 0.5 * (wz * fx - wx * fz) + (a3 * fx - a1 * fz + b3 * wx - b1 * wz) / 12.0
+            dz = fz + 0.5 * (wx * fy - wy * fx) + (a1 * fy - a2 * fx + b1 * wy - b2 * wx) / 12.0
+            inc = (wx, wy, wz, fx, fy, fz)
+            # coning: the rotation vector of the interval, dtheta + 1/12 dtheta_prev x dtheta
+            wx, wy, wz = (wx + (a2 * wz - a3 * wy) / 12.0, wy + (a3 * wx - a1 * wz) / 12.0,
+                          wz + (a1 * wy - a2 * wx) / 12.0)
+            r = _quat_rotate(q0, q1, q2, q3, dx, dy, dz)
+            vx += r[0]
+            vy += r[1]
+            vz += r[2]
+            # attitude: q <- q (x) exp(phi / 2)
+            a = math.sqrt(wx * wx + wy * wy + wz * wz)
+            if a > 1e-8:
+                c, sn = math.cos(0.5 * a), math.sin(0.5 * a) / a
+            else:
+                c, sn = 1.0 - a * a / 8.0, 0.5 - a * a / 48.0
+            p0, p1, p2, p3 = c, wx * sn, wy * sn, wz * sn
+            q0, q1, q2, q3 = (q0 * p0 - q1 * p1 - q2 * p2 - q3 * p3,
+                              q0 * p1 + q1 * p0 + q2 * p3 - q3 * p2,
+                              q0 * p2 - q1 * p3 + q2 * p0 + q3 * p1,
+                              q0 * p3 + q1 * p2 - q2 * p1 + q3 * p0)
+            t_last = tk
+            if tk >= t_next - 1e-9:
+                n = math.sqrt(q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3)
+                q0, q1, q2, q3 = q0 / n, q1 / n, q2 / n, q3 / n
+                self.t_keep.append(tk)
+                self.v_keep.append((vx, vy, vz))
+                C = frames.quat_to_dcm(np.array([q0, q1, q2, q3]))
+                dt_c = tk - self.c_last_t
+                self.c_sum += C * dt_c
+                self.cw_sum += C * (np.array(wk) * dt_c)
+                self.cf_sum += C * (np.array(fk) * dt_c)
+                self.c_last_t = tk
+                t_next = tk + self.KEEP_S
+        self.q = [q0, q1, q2, q3]
+        self.v = [vx, vy, vz]
+        self.t_last = t_last
+        self.prev = prev
+        self.inc = inc
+        self.time_s = t_last
+        if ang is not None and ang.shape[0]:
+            self.angles_end = np.array(ang[-1], dtype=float)
+
+    def fit(self, lat_rad: float, h_m: float, omega_ie_rps: float
+            ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
+        """The attitude at the end of the window and what its errors depend on.
+
+        Returns
+        -------
+        C_ns : ndarray, shape (3, 3)
+            At the end of the window.
+        M, Mw, Mf : ndarray, shape (3, 3)
+            Means over the window of ``C_ns``, ``C_ns diag(omega_is_s)`` and ``C_ns
+            diag(f_s)`` (sensor errors into N: biases and scale factors).
+        res : ndarray, shape (3,)
+            RMS of the fit's residual per axis of N [m/s]: the base's velocity changes
+            (sway, heave).
+        """
+        if self.t_keep and self.t_keep[-1] < self.t_last:
+            self.t_keep.append(self.t_last)
+            self.v_keep.append(tuple(self.v))
+        t = np.array(self.t_keep)
+        v_s0 = np.array(self.v_keep)
+        g = float(earth.normal_gravity_mps2(lat_rad, h_m))
+        u = np.array([math.cos(lat_rad), 0.0, -math.sin(lat_rad)])
+        v_n0 = _earth_turn_integral(u, omega_ie_rps, t) @ np.array([0.0, 0.0, -g])
+        B = v_n0.T @ v_s0
+        U, _, Vt = np.linalg.svd(B)
+        d = np.sign(np.linalg.det(U) * np.linalg.det(Vt))
+        C_n0s0 = U @ np.diag([1.0, 1.0, d]) @ Vt
+        res = v_n0 - v_s0 @ C_n0s0.T
+        C_s0s = frames.quat_to_dcm(np.array(self.q))
+        R_T = _earth_turn(u, omega_ie_rps, self.t_last)
+        C_ns = R_T.T @ C_n0s0 @ C_s0s
+        span = max(self.c_last_t, 1e-9)
+        return (C_ns, C_n0s0 @ (self.c_sum / span), C_n0s0 @ (self.cw_sum / span),
+                C_n0s0 @ (self.cf_sum / span), np.sqrt(np.mean(res ** 2, axis=0)))
+
+
+def _quat_rotate(q0: float, q1: float, q2: float, q3: float, x: float, y: float, z: float
+                 ) -> tuple[float, float, float]:
+    """``C(q) v`` of a unit quaternion (w, x, y, z) and a vector, in Python floats."""
+    tx = 2.0 * (q2 * z - q3 * y)
+    ty = 2.0 * (q3 * x - q1 * z)
+    tz = 2.0 * (q1 * y - q2 * x)
+    return (x + q0 * tx + (q2 * tz - q3 * ty), y + q0 * ty + (q3 * tx - q1 * tz),
+            z + q0 * tz + (q1 * ty - q2 * tx))
+
+
+def _earth_turn(u: FloatArray, omega: float, t: float) -> FloatArray:
+    """``C_n0n(t)``: the navigation frame turned by the Earth about the polar axis ``u``."""
+    K = frames.skew(u)
+    a = omega * t
+    return np.eye(3) + math.sin(a) * K + (1.0 - math.cos(a)) * (K @ K)
+
+
+def _earth_turn_integral(u: FloatArray, omega: float, t: FloatArray) -> FloatArray:
+    """``int_0^t C_n0n dt`` at each ``t``, shape (m, 3, 3) (closed form)."""
+    K = frames.skew(u)
+    t = np.asarray(t, dtype=float)
+    if omega == 0.0:
+        return t[:, None, None] * np.eye(3)
+    a = omega * t
+    return (t[:, None, None] * np.eye(3) + ((1.0 - np.cos(a)) / omega)[:, None, None] * K
+            + (t - np.sin(a) / omega)[:, None, None] * (K @ K))
 
 
 # ---------------------------------------------------------------------------------------------
@@ -385,16 +713,24 @@ class ErrorStateFilter:
     aiding : Aiding
     axes : ndarray, shape (m, 3)
         Table axes (empty for a CINS).
+    instantaneous : bool
+        The samples are values at their stamps (``imu.output: rate``), not interval means
+        (the inertial-frame alignment integrates them by the trapezoid rule).
     """
 
-    def __init__(self, cfg: FilterConfig, aiding: Aiding, axes: FloatArray) -> None:
+    def __init__(self, cfg: FilterConfig, aiding: Aiding, axes: FloatArray,
+                 instantaneous: bool = False) -> None:
         self.cfg = cfg
         self.aiding = aiding
         n = cfg.n_states
         self.n = n
         self.P = np.diag(cfg.p0_sigma ** 2)
         self.bias = np.zeros(12)  # b_g, b_a [SI], k_g, k_a [1]: the compensation
-        self._aligner = _Aligner(axes) if cfg.align_s > 0.0 else None
+        self._aligner: _Aligner | _InertialAligner | None = None
+        if cfg.align_s > 0.0:
+            self._aligner = (_InertialAligner(instantaneous) if cfg.align_method == "inertial"
+                             else _Aligner(axes))
+        self._axes = axes
         self._step_s = cfg.update_period_s / cfg.substeps
         self._sub = 0  # sub-steps closed so far
         self._buf: list[tuple[FloatArray, FloatArray, FloatArray]] = []
@@ -510,31 +846,71 @@ class ErrorStateFilter:
             self._update(nav, st, e, t_s)
 
     def _finish_alignment(self, nav: Navigator, st: NavStates, t_s: float) -> None:
-        assert self._aligner is not None
-        lat = nav.position[0]
-        c_nb = self._aligner.attitude(lat, self.cfg.omega_ie_rps)
+        """End of the coarse alignment: the attitude, and the covariance of its errors.
+
+        The attitude errors of a coarse alignment are, to first order, fixed functions of
+        the sensor errors averaged over the window in N (:func:`alignment_errors`: tilt
+        from the accelerometers, heading from the east gyro bias and, through the tilt,
+        the vertical Earth rate), plus the white noise of the window. The attitude block of
+        ``P`` is that mapping of the sensor errors' prior, plus the noise, and its
+        cross-covariance with the sensor-error states is set too: the heading error and the
+        east gyro bias are then known to be tied, so the fine alignment does not take the
+        zero horizontal Earth-rate residual that the coarse alignment left for knowledge of
+        the heading.
+        """
+        al = self._aligner
+        assert al is not None
+        lat, _, h = nav.position
+        om = self.cfg.omega_ie_rps
+        g = float(earth.normal_gravity_mps2(lat, h))
+        T = max(al.time_s, 1e-9)
+        res_h = 0.0
+        res_v = np.zeros(3)
+        if isinstance(al, _InertialAligner):
+            c_ns, M, Mw, Mf, res = al.fit(lat, h, om)
+            c_bs = (c_bs_from_encoder(self._axes, nav.angles_rad) if self._axes.shape[0]
+                    else np.eye(3))
+            c_nb = c_ns @ c_bs.T
+            res_h = float(np.hypot(res[0], res[1]))
+            res_v = res
+            method_noise = (INERTIAL_GYRO_NOISE, INERTIAL_VEL_NOISE, 1.0)
+        else:
+            c_nb = al.attitude(lat, om)
+            M, Mw, Mf = (c_nb @ x for x in al.means())
+            method_noise = (1.0, 0.0, 0.0)
         self._aligner = None
         nav.set_attitude(c_nb, np.zeros(3))
         _patch_last(st, nav)
         self.summary.aligned_at_s = t_s
-        # initial attitude uncertainty of the coarse alignment: tilt from the accelerometer
-        # biases, heading from the east gyro bias (fixed IMU; conservative on a table)
-        g = float(earth.normal_gravity_mps2(lat, nav.position[2]))
-        sb_g = float(np.max(self.cfg.p0_sigma[BG]))
-        sb_a = float(np.max(self.cfg.p0_sigma[BA]))
-        tilt = max(sb_a / g, 1e-6)
-        yaw = min(sb_g / (self.cfg.omega_ie_rps * max(math.cos(lat), 1e-3)), 0.5)
-        p = self.P
-        p[PSI, :] = 0.0
-        p[:, PSI] = 0.0
-        p[0, 0] = p[1, 1] = tilt ** 2
-        p[2, 2] = max(yaw, 1e-6) ** 2
-        p[DV, :] = 0.0
-        p[:, DV] = 0.0
-        p[3, 3] = p[4, 4] = p[5, 5] = max(self.cfg.zupt_sigma_mps, 1e-3) ** 2
+        n = self.n
+        J = alignment_errors(M, Mw, Mf, lat, g, om, n,
+                             T if isinstance(al, _InertialAligner) else 0.0)
+        P = self.P
+        Ps = P[9:, 9:].copy()
+        Js = J[:, 9:]
+        P_psi = Js @ Ps @ Js.T + np.diag(alignment_noise_var(
+            self.cfg, lat, g, om, T, res_h, *method_noise))
+        # a heading this uncertain is not known at all: the circle's spread at most
+        cap = (math.pi / math.sqrt(3.0)) ** 2
+        if P_psi[2, 2] > cap:
+            scale = math.sqrt(cap / P_psi[2, 2])
+            P_psi[2, :] *= scale
+            P_psi[:, 2] *= scale
+            Js = Js.copy()
+            Js[2] *= scale
+        P[PSI, :] = 0.0
+        P[:, PSI] = 0.0
+        P[PSI, PSI] = P_psi
+        P[PSI, 9:] = Js @ Ps
+        P[9:, PSI] = (Js @ Ps).T
+        P[DV, :] = 0.0
+        P[:, DV] = 0.0
+        sv = max(self.cfg.zupt_sigma_mps, 1e-3)
+        for i in range(3):  # the base's velocity: zero, within its sway
+            P[3 + i, 3 + i] = sv ** 2 + res_v[i] ** 2
         self._zero_fixed()
         self.summary.aligned_C_nb = c_nb.copy()
-        self.summary.aligned_P_psi = p[PSI, PSI].copy()
+        self.summary.aligned_P_psi = P[PSI, PSI].copy()
 
     def _propagate(self, st: NavStates, at: int, dt: float) -> None:
         if not self._buf:

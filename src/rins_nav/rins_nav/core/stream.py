@@ -1070,7 +1070,8 @@ class StreamNavigator:
                 aiding = Aiding(fix=self._fix_from_topic, velocity=aiding.velocity)
             self.filter = ErrorStateFilter(self.cfg.filter, aiding,
                                            self.cfg.axis_units if self.cfg.rins
-                                           else np.zeros((0, 3)))
+                                           else np.zeros((0, 3)),
+                                           instantaneous=self.cfg.samples == "instantaneous")
             fe, fc = self.filter.estimates()[None], self.filter.P[None].copy()
         if is_row:
             self._emit(Rows(np.array([key]), np.array([stamp]), np.array([t]),

@@ -10,7 +10,8 @@ heading 30 deg:
   coarse alignment is put beside the closed form of the constant sensor errors
   (:func:`rins_nav.core.kalman.alignment_theory`, with the table-rate part of the scale
   factors and misalignments that acts as a bias on a constant-rate table) and beside the
-  gyro white-noise spread ``ARW / (omega_ie cos L sqrt(T))``.
+  gyro white-noise spread ``ARW / (omega_ie cos L sqrt(T))`` (times
+  :data:`rins_nav.core.kalman.INERTIAL_GYRO_NOISE` for the inertial-frame method).
 * **Self-calibration**: the MEMS biases (its scale factors and misalignments left out: the
   15-state model), zero-velocity updates and 1 Hz position fixes for :data:`SELFCAL_S`;
   CINS against a two-axis RINS: each bias's estimate and standard deviation against the
@@ -30,10 +31,10 @@ from typing import Any
 
 import numpy as np
 
-from rins_nav.core.kalman import alignment_theory, chi2_band, nees
+from rins_nav.core.kalman import INERTIAL_GYRO_NOISE, alignment_theory, chi2_band, nees
 from rins_nav.core.offline import run_offline
 from rins_nav.report import figures, html
-from rins_sim.world.earth import WGS84_OMEGA_IE_RPS
+from rins_sim.world.earth import WGS84_OMEGA_IE_RPS, normal_gravity_mps2
 from rins_sim.world.imu_model import DPH_TO_RPS, DPSH_TO_RPSS, ImuErrorModel
 from rins_sim.world.scenario import Scenario, load_scenario
 from rins_sim.world.simulate import World
@@ -115,10 +116,14 @@ def alignment(config_dir: Path, latitude_deg: float, quick: bool,
             t = np.arange(1, int(round(align_s * sc.imu.rate_hz)) + 1) / sc.imu.rate_hz
             cbs = (turntable_from_config(sc.turntable).C_bs(t) if sc.nav.mode == "rins"
                    else np.broadcast_to(np.eye(3), (t.shape[0], 3, 3)))
-            theory = alignment_theory(world.truth(np.array([align_s])).C_nb[0], cbs,
-                                      _effective_gyro_bias_rps(sc), lat, WGS84_OMEGA_IE_RPS)
+            theory = alignment_theory(
+                world.truth(np.array([align_s])).C_nb[0], cbs, _effective_gyro_bias_rps(sc),
+                lat, WGS84_OMEGA_IE_RPS, accel_bias_s_mps2=np.asarray(sc.imu.accel_bias_mps2),
+                g_mps2=float(normal_gravity_mps2(lat, sc.world.height_m)),
+                window_s=align_s if sc.nav.align_method == "inertial" else 0.0)
             noise = (sc.imu.gyro_arw_dpsh * DPSH_TO_RPSS) / (
-                WGS84_OMEGA_IE_RPS * math.cos(lat) * math.sqrt(align_s))
+                WGS84_OMEGA_IE_RPS * math.cos(lat) * math.sqrt(align_s)) * (
+                INERTIAL_GYRO_NOISE if sc.nav.align_method == "inertial" else 1.0)
             recs.append({
                 "preset": plabel, "scheme": slabel,
                 "coarse_heading_deg": math.degrees(float(r.errors.attitude_rad[i, 2])),

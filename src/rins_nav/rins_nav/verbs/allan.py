@@ -2,16 +2,17 @@
 
 ::
 
-    rins allan BAG [--stack NS] [--out DIR]
+    rins allan BAG [--stack NS | --imu-topic TOPIC] [--out DIR]
     rins allan --params FILE [--set SECTION.NAME=VALUE ...] [--duration S] [--out DIR]
 
 From a bag's ``imu/data`` (the CINS stack when there is one: a turning IMU adds the table's
-rate changes) or from a stationary run of a scenario's IMU (``turntable.scheme: none``,
-stationary body; only the IMU samples are generated, no navigation). For every gyro and
-accelerometer axis: the overlapping Allan deviation, the fitted white noise (ARW / VRW), bias
-instability and rate random walk with their uncertainty (:mod:`rins_nav.core.allan`), and
-for a simulated IMU the configured values beside them. Writes ``DIR/allan.png``,
-``DIR/allan.json`` and ``DIR/allan_imu.yaml`` (the noise parameters to put into a scenario).
+rate changes; in any recording its ``sensor_msgs/Imu`` topic, ``--imu-topic``) or from a
+stationary run of a scenario's IMU (``turntable.scheme: none``, stationary body; only the
+IMU samples are generated, no navigation). For every gyro and accelerometer axis: the
+overlapping Allan deviation, the fitted white noise (ARW / VRW), bias instability and rate
+random walk with their uncertainty (:mod:`rins_nav.core.allan`), and for a simulated IMU the
+configured values beside them. Writes ``DIR/allan.png``, ``DIR/allan.json`` and
+``DIR/allan_imu.yaml`` (the noise parameters to put into a scenario).
 """
 
 from __future__ import annotations
@@ -68,6 +69,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     scenario_args.add_scenario_arguments(parser, "imu.gyro_arw_dpsh=0.15")
     parser.add_argument("--stack", metavar="NS", help="bag stack namespace (default: /cins "
                         "when present, else the first)")
+    parser.add_argument("--imu-topic", metavar="TOPIC",
+                        help="any sensor_msgs/Imu topic of the bag (default: the stack's "
+                             "imu/data, else the bag's only Imu topic)")
     parser.add_argument("--out", default="runs/allan", metavar="DIR",
                         help="output directory (default runs/allan)")
     parser.add_argument("--no-progress", action="store_true",
@@ -99,28 +103,55 @@ def simulate_record(sc: Scenario, progress: Any = None) -> tuple[np.ndarray, np.
     return w, f, stream.dt_s
 
 
-def bag_record(path: str, stack: str | None) -> tuple[np.ndarray, np.ndarray, float, str]:
-    """IMU samples of a bag stack: ``omega_is_s``, ``f_s``, ``dt_s``, the namespace."""
-    from rins_nav.bag.reader import choose_stacks, open_bag, read_imu, topic_in
+JITTER_MAX = 0.2
+"""Largest step between two IMU stamps off the median step (fraction) of a bag's record: a
+driver's host-side stamps jitter by a few percent around a regular sampling clock; a
+dropped sample (a step of two) is refused."""
+
+
+def bag_record(path: str, stack: str | None, topic: str | None = None
+               ) -> tuple[np.ndarray, np.ndarray, float, str]:
+    """IMU samples of a bag: ``omega_is_s``, ``f_s``, ``dt_s``, the topic read.
+
+    ``topic``: any ``sensor_msgs/Imu`` topic; else the stack's ``imu/data`` (rins bags),
+    else the bag's only ``sensor_msgs/Imu`` topic (any recording).
+    """
+    from rins_nav.bag.reader import (
+        choose_stacks,
+        open_bag,
+        read_imu,
+        stack_namespaces,
+        topic_in,
+        topics_of_type,
+    )
 
     bag = open_bag(path)
     try:
-        have = choose_stacks(bag, [stack] if stack else None)
-        ns = stack if stack else ("/cins" if "/cins" in have else have[0])
-        ns = choose_stacks(bag, [ns])[0]
-        imu = read_imu(bag, topic_in(ns, "imu/data"))
+        if topic is None and not stack and not stack_namespaces(bag):
+            imus = topics_of_type(bag, "sensor_msgs/msg/Imu")
+            if len(imus) != 1:
+                raise ConfigError(f"{path}: {len(imus)} sensor_msgs/Imu topics"
+                                  + (f" ({', '.join(imus)}): choose one with --imu-topic"
+                                     if imus else f"; the bag has {', '.join(bag.topics)}"))
+            topic = imus[0]
+        if topic is None:
+            have = choose_stacks(bag, [stack] if stack else None)
+            ns = stack if stack else ("/cins" if "/cins" in have else have[0])
+            topic = topic_in(choose_stacks(bag, [ns])[0], "imu/data")
+        imu = read_imu(bag, topic)
     finally:
         bag.close()
     d = np.diff(imu.t_ns)
     if d.size < 8:
-        raise ConfigError(f"{path}: {imu.t_ns.size} IMU samples in {ns or '/'}; an Allan "
+        raise ConfigError(f"{path}: {imu.t_ns.size} IMU samples on {topic}; an Allan "
                           "deviation needs at least 9")
     dt_ns = float(np.median(d))
-    if np.any(np.abs(d - dt_ns) > 0.01 * dt_ns):
-        raise ConfigError(f"{path}: the IMU stamps of {ns or '/'} are not evenly spaced "
-                          f"(steps from {d.min()} to {d.max()} ns); an Allan deviation needs a "
-                          "regular record")
-    return imu.omega_is_s, imu.f_s, dt_ns * 1e-9, ns
+    if np.any(np.abs(d - dt_ns) > JITTER_MAX * dt_ns):
+        raise ConfigError(f"{path}: the stamps of {topic} are not evenly spaced (steps from "
+                          f"{d.min()} to {d.max()} ns, median {dt_ns:.0f}); an Allan deviation "
+                          f"needs a regular record without dropped samples (steps within "
+                          f"{100 * JITTER_MAX:g} % of the median)")
+    return imu.omega_is_s, imu.f_s, dt_ns * 1e-9, topic
 
 
 def noise_args(sc: Scenario, kind: str) -> tuple[float, float, float, float]:
@@ -246,8 +277,8 @@ def run(args: argparse.Namespace) -> int:
     else:
         if args.overrides or args.duration is not None:
             raise ConfigError("--set and --duration apply to --params only")
-        w, f, dt, ns = bag_record(args.bag, args.stack)
-        source = f"{args.bag} {ns or '/'}imu/data"
+        w, f, dt, topic = bag_record(args.bag, args.stack, args.imu_topic)
+        source = f"{args.bag} {topic}"
     res = analyse(w, f, dt)
     conf = configured(sc, res) if sc is not None else None
     rep = report(res, conf)

@@ -396,6 +396,10 @@ PARAMS: tuple[ParamSpec, ...] = (
     _d("nav", "align_s", 0.0, "Coarse alignment time at the start (0 = start from the "
        "initial state): levelling and gyrocompassing on a stationary body, the table "
        "turning", "s", 0.0, 86400.0),
+    _s("nav", "align_method", "inertial", "Coarse alignment (align_s): inertial = the "
+       "apparent gravity traced in the inertial frame over the window (holds on a swaying "
+       "base: a ship at the pier, an engine running); analytic = TRIAD of the mean specific "
+       "force and mean angular rate (a base at rest)", ("inertial", "analytic")),
     _d("nav", "fine_align_s", 300.0, "Zero-velocity updates after the coarse alignment "
        "(zupt align)", "s", 0.0, 86400.0),
     _s("nav", "zupt", "none", "Zero-velocity updates: none; align = during align_s + "
@@ -598,6 +602,7 @@ class NavConfig:
     filter_velocity_sigma_mps: float
     filter_position_sigma_m: float
     align_s: float
+    align_method: str
     fine_align_s: float
     zupt: str
     zupt_sigma_mps: float
@@ -1149,6 +1154,8 @@ def _cross_check(s: Scenario, cite: Cite | None = None,
         _check_encoder(s, cite, with_nav=knows("nav"))
     if knows("nav"):
         _check_filter(s, cite, moving=knows("shared") and w.trajectory != "stationary",
+                      at_a_place=not knows("shared") or w.trajectory == "stationary" or (
+                          w.trajectory == "marine" and w.speed_mps == 0.0),
                       rate_hz=s.imu.rate_hz if knows("imu") and s.nav.config_source == "peers"
                       else s.nav.imu_rate_hz)
     if s.nav.odom_frame_id in ("", w.body_frame_id, w.sensor_frame_id):
@@ -1212,7 +1219,8 @@ def _multiple(a: float, b: float) -> bool:
     return r >= 1.0 - 1e-9 and abs(r - round(r)) <= 1e-9 * r
 
 
-def _check_filter(s: Scenario, cite: Cite, moving: bool, rate_hz: float) -> None:
+def _check_filter(s: Scenario, cite: Cite, moving: bool, rate_hz: float,
+                  at_a_place: bool = True) -> None:
     """Rules of the navigation filter (``nav.filter`` and its aiding).
 
     * Alignment, zero-velocity updates, fixes and body velocity need ``nav.filter: ekf``
@@ -1220,7 +1228,9 @@ def _check_filter(s: Scenario, cite: Cite, moving: bool, rate_hz: float) -> None
     * ``filter_propagation_hz`` is a whole multiple of ``filter_rate_hz``, which is a whole
       multiple of ``fix_rate_hz`` and ``velocity_aiding_rate_hz``; the propagation is not
       faster than the IMU.
-    * Coarse alignment and ``zupt: always`` need a stationary body (``shared.trajectory``).
+    * Coarse alignment needs a body that stays at one place: stationary, or swaying there
+      (``marine`` at ``speed_mps`` 0: a ship at the pier); ``zupt: always`` a stationary
+      one (``shared.trajectory``).
     * Simulated aiding (``fix_source: sim``, body velocity) needs ``time_base: grid``; the
       filter does not run with ``vertical_channel: aided`` (the fixes aid the height).
     """
@@ -1245,11 +1255,13 @@ def _check_filter(s: Scenario, cite: Cite, moving: bool, rate_hz: float) -> None
         if value > 0.0 and not _multiple(nv.filter_rate_hz, value):
             raise ConfigError(f"{cite(key)}: {cite('nav.filter_rate_hz')} must be a whole "
                               f"multiple of it (measurements come at filter epochs)")
-    if moving:
-        for key, on in (("nav.align_s", nv.align_s > 0.0), ("nav.zupt", nv.zupt == "always")):
-            if on:
-                raise ConfigError(f"{cite(key)} needs a stationary body, not "
-                                  f"{cite('shared.trajectory')}")
+    if not at_a_place and nv.align_s > 0.0:
+        raise ConfigError(f"{cite('nav.align_s')} needs a body that stays at one place "
+                          f"(stationary, or marine at speed_mps 0.0: swaying at the pier), not "
+                          f"{cite('shared.trajectory')} with {cite('shared.speed_mps')}")
+    if moving and nv.zupt == "always":
+        raise ConfigError(f"{cite('nav.zupt')} needs a stationary body, not "
+                          f"{cite('shared.trajectory')}")
     if nv.zupt == "align" and nv.align_s == 0.0:
         raise ConfigError(f"{cite('nav.zupt')}: 'align' applies after a coarse alignment; "
                           f"set {cite('nav.align_s')} > 0.0 or use 'always'")

@@ -3,12 +3,13 @@
     python benchmarks/bench_stamp_jitter.py [--jitter 0.03] [--rate 100] [--duration 300]
 
 A manoeuvring vehicle (``--trajectory``: ``marine``, the default: a ship at 10 m/s on a
-straight course in the default sea, roll 5 deg / 10 s, pitch 2 deg / 7 s, yaw 1.5 deg /
-12 s, heave 1 m / 8 s, smooth rates; or ``straight_and_turn``: legs of 20 s joined by 90 deg
+straight course in the default sea, roll 5 deg / 10 s, pitch 2 deg / 7 s, yaw 1.5 deg / 12
+s, heave 1 m / 8 s, smooth rates; or ``straight_and_turn``: legs of 20 s joined by 90 deg
 turns at 9 deg/s, whose rate steps at the start and end of each turn fall between samples
 and cost a trapezoid of instantaneous samples up to ``rate x interval / 2`` each), an ideal
-IMU (error-free instantaneous samples: ``rate`` output), a CINS, the
-hardware navigation of ``rins_nav.core.stream`` fed message by message. Three drivers:
+IMU (error-free instantaneous samples: ``rate`` output), a CINS with the vertical channel
+held (``nav.vertical_channel: fixed``, a ship's), the hardware navigation of
+``rins_nav.core.stream`` fed message by message. Three drivers:
 
 * **exact**: samples on the nominal grid, stamped exactly (the reference);
 * **sample-time stamps**: samples taken at jittered instants (uniform, +-``jitter`` of the
@@ -54,6 +55,7 @@ def scenario(rate_hz: float, duration_s: float, trajectory: str):
             "mode": "cins", "time_base": "stamps", "config_source": "parameters",
             "imu_rate_hz": rate_hz, "imu_output": "rate", "table_axes": "none",
             "output_rate_hz": 1.0, "initial_state": "parameters",
+            "vertical_channel": "fixed",
             "initial_latitude_deg": 35.7, "initial_longitude_deg": 51.4,
             "initial_height_m": 0.0, "initial_rpy_deg": [0.0, 0.0, heading],
             "initial_velocity_ned_mps": [v * math.cos(math.radians(heading)),

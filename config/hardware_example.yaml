@@ -8,7 +8,8 @@
 # stamps as measured (time_base: stamps) and starts from the state given here
 # (initial_state: parameters). It publishes nav/state (NED/FRD, see rins_msgs/NavState) at
 # output_rate_hz and, on /diagnostics, what it received, rejected and found missing.
-# docs/hardware.md says what it assumes of the topics.
+# docs/hardware.md says what it assumes of the topics; the same file navigates a recording
+# offline: rins replay BAG --offline --params config/hardware_example.yaml --out DIR
 /**:
   ros__parameters:
     sensor_frame_id: imu_link       # header.frame_id of the driver's sensor_msgs/Imu
@@ -20,8 +21,13 @@
     config_source: parameters
     imu_rate_hz: 200.0              # nominal: gaps longer than 1.5 periods are counted
     imu_output: rate                # instantaneous samples, as sensor_msgs/Imu drivers give
+    imu_axes: frd                   # the message's axes: flu for a REP 103 driver, frd, rfu,
+                                    # or a signed permutation such as "y,x,-z"
+    imu_mounting_rpy_deg: [0.0, 0.0, 0.0]   # the IMU's rotation in the body / table zero
     table_axes: x                   # outer to inner, sensor axes: x, z, "x,z", ...
     encoder_rate_hz: 100.0          # nominal
+    encoder_source: reading         # joint_states: sensor_msgs/JointState (ros2_control)
+    table_joint_names: ""           # with joint_states: the table's joints, outer to inner
     max_encoder_gap_s: 0.1          # a longer encoder drop-out stops the RINS (ERROR)
     input_reliability: best_effort  # most drivers publish with the sensor-data QoS profile
     output_rate_hz: 10.0

@@ -8,7 +8,14 @@ import math
 import numpy as np
 import pytest
 
-from rins_nav.core.kalman import alignment_theory, chi2_band, nees, triad
+from rins_nav.core.kalman import (
+    HEADING_LINEAR_RAD,
+    HEADING_UNKNOWN_RAD,
+    alignment_theory,
+    chi2_band,
+    nees,
+    triad,
+)
 from rins_nav.core.offline import run_offline
 from rins_sim.errors import ConfigError
 from rins_sim.world import frames
@@ -51,8 +58,7 @@ def test_coarse_alignment_heading_equals_the_gyrocompass_theory(case, method):
     ``-atan2(eps_E, omega_ie cos L + eps_N)`` of the body-averaged bias (carouseling); the
     tilt is exact. Fixed IMU: the whole bias; about x: its x part; about z (vertical): 0.
     The inertial-frame method adds the vertical bias's drift over the window (``5/9 eps_D
-    T``) and tilts the end by its north bias's (``5/8 eps_N T``); it equals the closed form
-    to first order."""
+    T``), takes its north bias's tilt out, and equals the closed form to first order."""
     bias_dph = np.array([2.0, -1.5, 1.0])
     sc = scenario("shared.duration_s=125.0", "shared.heading_deg=30.0", "nav.align_s=120.0",
                   f"imu.gyro_bias_dph=[{bias_dph[0]}, {bias_dph[1]}, {bias_dph[2]}]",
@@ -80,8 +86,11 @@ def test_coarse_alignment_heading_equals_the_gyrocompass_theory(case, method):
     else:
         drift = theory - gyrocompass  # 5/9 eps_D T: the second-order rest is within 0.2 of it
         assert abs(err[2] - theory) < 2e-5 + 2e-3 * abs(theory) + 0.2 * abs(drift)
+        # the north bias's tilt (5/8 eps_N T at the end) is estimated from the fit's
+        # residual and taken out
         eps_n = C_nb @ np.mean(cbs, axis=0) @ (bias_dph * DPH)
-        assert abs(err[0] - 5.0 / 8.0 * 120.0 * eps_n[0]) < 0.05 * abs(eps_n[0]) * 120.0 + 5e-6
+        assert abs(err[0]) < 0.02 * 5.0 / 8.0 * 120.0 * abs(eps_n[0]) + 5e-6
+        assert np.max(np.abs(err[:2])) < 3e-5
     if case == ["turntable.axis=z"]:
         assert abs(gyrocompass) < 1e-6
     else:
@@ -143,10 +152,16 @@ def test_after_the_alignment_the_filter_sigma_covers_the_error_on_a_swaying_base
         err = r.errors.attitude_rad[i]
         sig = np.sqrt(np.diagonal(r.filter_cov[i]))[:3]
         assert np.all(np.abs(err) < 3.0 * sig), (preset, err, sig)
-        # the heading error and the east gyro bias are tied (the coarse alignment's own
-        # error): the fine filter must not take the zero residual for heading knowledge
         P = r.filter_cov[i]
-        assert abs(P[2, 9:12]).max() > 0.0
+        if sig[2] >= HEADING_LINEAR_RAD:  # no north found (the MEMS fixed): a heading
+            assert sig[2] == HEADING_UNKNOWN_RAD and not np.any(P[2, 9:])  # unknown
+        elif case == CINS:
+            # the heading error and the east gyro bias are tied (the coarse alignment's
+            # own error; carouseling averages the bias out): the fine filter must not take
+            # the zero residual the alignment left for knowledge of the heading
+            p_hb = P[2, 9:12]
+            r2 = p_hb @ np.linalg.solve(P[9:12, 9:12], p_hb) / P[2, 2]  # multiple correlation
+            assert r2 > 0.05, r2  # (uncorrelated: 0; FOG at 120 s: noise half or more)
 
 
 # -- self-calibration -----------------------------------------------------------------------

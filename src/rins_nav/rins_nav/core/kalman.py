@@ -370,6 +370,10 @@ SWAY_CORRELATION_S = 10.0
 sway and heave periods are 5-15 s)."""
 
 
+HEADING_LINEAR_RAD = math.radians(20.0)
+"""A coarse heading sigma above this is no north found: the linear error map does not hold."""
+HEADING_UNKNOWN_RAD = 0.5
+"""The heading sigma the filter then starts from [rad] (29 deg)."""
 INERTIAL_TILT_DRIFT = 5.0 / 8.0
 """Tilt about N at the end of an inertial-frame window per unit north gyro bias and unit
 window length (measured noise-free, the same at 60 and 120 s: ``psi_N = 5/8 eps_N T``)."""
@@ -390,10 +394,11 @@ def alignment_errors(M: FloatArray, Mw: FloatArray, Mf: FloatArray, lat_rad: flo
     ``psi_D = -eps_E / (omega_ie cos L) - psi_N tan L``. The analytic and the inertial-frame
     method share these errors to first order (the same information: gravity, and the
     Earth's turn). The inertial-frame method also carries the gyros' drift from the epoch
-    its fit represents to the end of the window (``drift_s`` = the window ``T``): a north
-    bias tilts the end attitude by :data:`INERTIAL_TILT_DRIFT` ``eps_N T`` about N, a
-    vertical bias turns the heading by :data:`INERTIAL_HEADING_DRIFT` ``eps_D T`` (the east
-    bias's drift is taken into the heading's ``eps_E`` term).
+    its fit represents to the end of the window (``drift_s`` = the window ``T``): a vertical
+    bias turns the heading by :data:`INERTIAL_HEADING_DRIFT` ``eps_D T`` (the east bias's
+    drift is taken into the heading's ``eps_E`` term; the north bias's tilt,
+    :data:`INERTIAL_TILT_DRIFT` ``eps_N T``, is estimated from the fit's residual and taken
+    out, :meth:`_InertialAligner.fit`).
 
     Parameters
     ----------
@@ -420,7 +425,6 @@ def alignment_errors(M: FloatArray, Mw: FloatArray, Mf: FloatArray, lat_rad: flo
     E_a[0, 1] = -1.0 / g_mps2
     E_a[1, 0] = 1.0 / g_mps2
     E_a[2, 1] = math.tan(lat_rad) / g_mps2
-    E_g[0, 0] = INERTIAL_TILT_DRIFT * drift_s
     E_g[2, 2] = INERTIAL_HEADING_DRIFT * drift_s
     J = np.zeros((3, n_states))
     J[:, BG] = E_g @ M
@@ -453,7 +457,10 @@ def alignment_noise_var(cfg: FilterConfig, lat_rad: float, g_mps2: float,
     T = max(T_s, 1e-6)
     m = max(T / SWAY_CORRELATION_S, 1.0)
     tilt = ((2.1 * vrw / (g_mps2 * math.sqrt(T))) ** 2 + walk * (1.1 * N * math.sqrt(T)) ** 2
-            + (6.9 * sway_mps / (g_mps2 * T * math.sqrt(m))) ** 2)
+            + (6.9 * sway_mps / (g_mps2 * T * math.sqrt(m))) ** 2
+            # the north bias taken out (inertial): the noise of its estimate, times 5/8 T
+            + walk * ((2.44 * vrw / (g_mps2 * math.sqrt(T))) ** 2 + (0.71 * N * math.sqrt(T)) ** 2
+                      + (11.2 * sway_mps / (g_mps2 * T * math.sqrt(m))) ** 2))
     head = ((k_gyro * N / (wc * math.sqrt(T))) ** 2 + walk * (N * math.sqrt(T)) ** 2
             + (k_vel * vrw / (g_mps2 * wc * T ** 1.5)) ** 2
             + (17.9 * sway_mps / (g_mps2 * wc * T * T * math.sqrt(m))) ** 2)
@@ -550,6 +557,7 @@ class _InertialAligner:
         self.c_last_t = 0.0
         self.time_s = 0.0
         self.angles_end: FloatArray | None = None
+        self.eps_n_rps = 0.0  # the north gyro bias the fit's residual shows
 
     def add(self, t: FloatArray, w: FloatArray, f: FloatArray, ang: FloatArray | None,
             ang_before: FloatArray) -> None:
@@ -651,6 +659,15 @@ class _InertialAligner:
         C_s0s = frames.quat_to_dcm(np.array(self.q))
         R_T = _earth_turn(u, omega_ie_rps, self.t_last)
         C_ns = R_T.T @ C_n0s0 @ C_s0s
+        # A north gyro bias leaves an east residual growing as -g eps_N t^2 / 2 (no rotation
+        # fits it) and tilts the end attitude by 5/8 eps_N T: estimated, and taken out.
+        if t.shape[0] >= 3:
+            A = np.stack([t, 0.5 * t * t], axis=1)
+            coef = np.linalg.lstsq(A, res, rcond=None)[0]
+            self.eps_n_rps = float(-coef[1, 1] / g)
+            tilt = INERTIAL_TILT_DRIFT * self.t_last * self.eps_n_rps
+            C_ns = frames.rotvec_to_dcm(np.array([-tilt, 0.0, 0.0])) @ C_ns
+            res = res - A @ coef  # what is left is the base's own motion (sway, heave)
         span = max(self.c_last_t, 1e-9)
         return (C_ns, C_n0s0 @ (self.c_sum / span), C_n0s0 @ (self.cw_sum / span),
                 C_n0s0 @ (self.cf_sum / span), np.sqrt(np.mean(res ** 2, axis=0)))
@@ -731,6 +748,7 @@ class ErrorStateFilter:
             self._aligner = (_InertialAligner(instantaneous) if cfg.align_method == "inertial"
                              else _Aligner(axes))
         self._axes = axes
+        self._hold_heading_until_s = -math.inf  # the heading kept out of the updates
         self._step_s = cfg.update_period_s / cfg.substeps
         self._sub = 0  # sub-steps closed so far
         self._buf: list[tuple[FloatArray, FloatArray, FloatArray]] = []
@@ -890,19 +908,24 @@ class ErrorStateFilter:
         Js = J[:, 9:]
         P_psi = Js @ Ps @ Js.T + np.diag(alignment_noise_var(
             self.cfg, lat, g, om, T, res_h, *method_noise))
-        # a heading this uncertain is not known at all: the circle's spread at most
-        cap = (math.pi / math.sqrt(3.0)) ** 2
-        if P_psi[2, 2] > cap:
-            scale = math.sqrt(cap / P_psi[2, 2])
-            P_psi[2, :] *= scale
-            P_psi[:, 2] *= scale
-            Js = Js.copy()
-            Js[2] *= scale
         P[PSI, :] = 0.0
         P[:, PSI] = 0.0
         P[PSI, PSI] = P_psi
         P[PSI, 9:] = Js @ Ps
         P[9:, PSI] = (Js @ Ps).T
+        if P_psi[2, 2] > HEADING_LINEAR_RAD ** 2:
+            # No north found (a gyro bias near the Earth rate): the first-order map is
+            # meaningless there (the fine alignment's large corrections leave its
+            # linearization); the attitude errors get their spreads, tied to nothing, the
+            # heading that of an unknown one, and an IMU that does not turn cannot tell it
+            # from the east gyro bias while it is still: the fine alignment leaves it alone.
+            tilt = np.diag(P_psi)[:2].copy()
+            P[PSI, :] = 0.0
+            P[:, PSI] = 0.0
+            P[0, 0], P[1, 1] = tilt
+            P[2, 2] = HEADING_UNKNOWN_RAD ** 2
+            if self._axes.shape[0] == 0:
+                self._hold_heading_until_s = t_s + self.cfg.fine_align_s
         P[DV, :] = 0.0
         P[:, DV] = 0.0
         sv = max(self.cfg.zupt_sigma_mps, 1e-3)
@@ -998,6 +1021,8 @@ class ErrorStateFilter:
         P = self.P
         S = H @ P @ H.T + R
         K = np.linalg.solve(S, H @ P).T
+        if t_s <= self._hold_heading_until_s + 1e-9:
+            K[2, :] = 0.0  # an unobservable heading: not updated (Joseph form below)
         x = K @ z
         ikh = np.eye(self.n) - K @ H
         self.P = ikh @ P @ ikh.T + K @ R @ K.T

@@ -1,7 +1,7 @@
 """The campaign's files beside its store: campaign.json, fan charts, CEP curves, index.html.
 
-Figures with matplotlib's Agg backend in the style of :mod:`rins_nav.report.figures` (its
-units, colours and writer); the page with :mod:`rins_nav.report.html`'s style sheet.
+Figures in the style of :mod:`rins_nav.report.style` (its units, colours and writer); the
+page with :mod:`rins_nav.report.html`'s style sheet.
 """
 
 from __future__ import annotations
@@ -17,10 +17,10 @@ from rins_nav.campaign import store
 from rins_nav.campaign.engine import nav_states
 from rins_nav.campaign.plan import CHANNELS, CampaignPlan
 from rins_nav.core.kalman import chi2_band
-from rins_nav.report import figures as rfig
+from rins_nav.report import style
 from rins_nav.report.html import CSS, esc
 
-plt = rfig.plt
+plt = style.plt
 
 JSON_NAME = "campaign.json"
 HTML_NAME = "index.html"
@@ -57,13 +57,13 @@ def fan_figure(ds: Any, ref: int, cell: int, path: Path) -> Path:
     fan = np.asarray(ds["fan"].values)  # (cell, quantity, quantile, time)
     cols = [ref, cell] if ref != cell else [cell]
     fig, axes = plt.subplots(3, len(cols), figsize=(5.2 * len(cols), 8.0), sharex=True,
-                             squeeze=False, dpi=rfig.DPI)
+                             squeeze=False, dpi=style.DPI)
     for q, qname in enumerate(store.FAN_QUANTITIES):
         quantity, label = _FAN_LABEL[qname]
         top = float(np.nanmax(fan[cols, q, -1, :])) if fan.size else 1.0
-        unit, scale = rfig.display_unit(quantity, top)
+        unit, scale = style.display_unit(quantity, top)
         for j, c in enumerate(cols):
-            color = rfig.CINS_COLOR if c == ref else rfig.RINS_COLOR
+            color = style.CINS_COLOR if c == ref else style.RINS_COLOR
             ax = axes[q, j]
             _fan_panel(ax, t_min, fan[c, q], scale, color, f"{names[c]}: {label}")
             ax.set_ylim(0.0, 1.05 * top / scale if top > 0 else 1.0)
@@ -75,7 +75,7 @@ def fan_figure(ds: Any, ref: int, cell: int, path: Path) -> Path:
     fig.suptitle(f"{names[cell]} beside {names[ref]}: median, 68 % and 95 % of the ensemble "
                  f"({ds.sizes['run']} runs)", fontsize=10)
     fig.tight_layout()
-    rfig._save(fig, path)
+    style.save(fig, path)
     return path
 
 
@@ -85,8 +85,8 @@ def cep_figure(ds: Any, path: Path) -> Path:
     t_min = np.asarray(ds["time"].values) / 60.0
     c50 = np.asarray(ds["cep50_m"].values)
     c95 = np.asarray(ds["cep95_m"].values)
-    unit, scale = rfig.display_unit("position", float(np.nanmax(c95)) if c95.size else 1.0)
-    fig, ax = plt.subplots(figsize=(8.0, 4.8), dpi=rfig.DPI)
+    unit, scale = style.display_unit("position", float(np.nanmax(c95)) if c95.size else 1.0)
+    fig, ax = plt.subplots(figsize=(8.0, 4.8), dpi=style.DPI)
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     for i, n in enumerate(names):
         col = colors[i % len(colors)]
@@ -98,7 +98,7 @@ def cep_figure(ds: Any, path: Path) -> Path:
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7, ncol=2)
     fig.tight_layout()
-    rfig._save(fig, path)
+    style.save(fig, path)
     return path
 
 
@@ -133,7 +133,7 @@ def attitude_theory(ds: Any, plan: CampaignPlan,
 
 def theory_figure(rows: list[dict[str, Any]], path: Path) -> Path:
     """Ensemble RMS of ``|attitude error|`` (solid) against its closed form (dashed), log-log."""
-    fig, ax = plt.subplots(figsize=(8.0, 4.8), dpi=rfig.DPI)
+    fig, ax = plt.subplots(figsize=(8.0, 4.8), dpi=style.DPI)
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     for i, r in enumerate(rows):
         t = np.asarray(r["t_s"])
@@ -151,7 +151,7 @@ def theory_figure(rows: list[dict[str, Any]], path: Path) -> Path:
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=7, ncol=2)
     fig.tight_layout()
-    rfig._save(fig, path)
+    style.save(fig, path)
     return path
 
 

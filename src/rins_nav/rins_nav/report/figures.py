@@ -1,4 +1,4 @@
-"""The report's figures (matplotlib, Agg backend: no display needed).
+"""The report's figures (the style of :mod:`rins_nav.report.style`).
 
 * :func:`paper_figure`: one of the paper's figures 2-10, each channel's error over time,
   CINS beside RINS, the open-loop view, the full mechanization and the closed form;
@@ -12,59 +12,26 @@ import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
-import matplotlib
+import matplotlib.ticker
+import numpy as np
+from numpy.typing import NDArray
 
-matplotlib.use("Agg")
-
-import matplotlib.pyplot as plt  # noqa: E402
-import matplotlib.ticker  # noqa: E402
-import numpy as np  # noqa: E402
-from numpy.typing import NDArray  # noqa: E402
-
-from rins_nav.report.cases import Run  # noqa: E402
-from rins_nav.report.effects import Effect  # noqa: E402
-from rins_nav.report.paper_tables import CHANNELS, SOURCES, Figure  # noqa: E402
+from rins_nav.report.cases import Run
+from rins_nav.report.effects import Effect
+from rins_nav.report.paper_tables import CHANNELS, SOURCES, Figure
+from rins_nav.report.style import (
+    CINS_COLOR,
+    CLOSED_STYLE,
+    DPI,
+    FULL_ALPHA,
+    RINS_COLOR,
+    display_unit,
+    plt,
+    quantity_label,
+    save,
+)
 
 FloatArray = NDArray[np.float64]
-
-DPI = 100
-CINS_COLOR = "tab:blue"
-RINS_COLOR = "tab:red"
-FULL_ALPHA = 0.55
-CLOSED_STYLE = {"color": "black", "linestyle": (0, (4, 3)), "linewidth": 1.1}
-
-ATTITUDE_NAMES = {"N": "roll (N)", "E": "pitch (E)", "D": "yaw (D)"}
-"""The paper calls the attitude channels roll, pitch, yaw."""
-
-_UNITS: dict[str, tuple[tuple[str, float], ...]] = {
-    # (unit, SI value of one unit), largest first; the first whose value fits is used
-    "attitude": (("deg", math.pi / 180.0), ("arcmin", math.pi / 180.0 / 60.0),
-                 ("arcsec", math.pi / 180.0 / 3600.0)),
-    "velocity": (("m/s", 1.0), ("mm/s", 1e-3), ("um/s", 1e-6)),
-    "position": (("km", 1e3), ("m", 1.0), ("mm", 1e-3), ("um", 1e-6)),
-}
-
-
-def _save(fig: matplotlib.figure.Figure, path: Path) -> None:
-    """Write a figure to ``path`` (creating its folder) and free it."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path)
-    plt.close(fig)
-
-
-def display_unit(quantity: str, largest_si: float) -> tuple[str, float]:
-    """A unit in which ``largest_si`` reads between about 0.5 and 500."""
-    options = _UNITS[quantity]
-    for unit, scale in options:
-        if largest_si >= 0.5 * scale:
-            return unit, scale
-    return options[-1]
-
-
-def quantity_label(quantity: str, channel: str) -> str:
-    """Axis label of a channel, e.g. ``pitch (E) error``."""
-    name = ATTITUDE_NAMES[channel] if quantity == "attitude" else channel
-    return f"{name} {quantity} error"
 
 
 def _largest(*arrays: FloatArray | None) -> float:
@@ -144,7 +111,7 @@ def paper_figure(fig_info: Figure, cins: Run, rins: Run, path: Path,
     title = f"Fig. {fig_info.number}: {fig_info.caption}"
     fig.suptitle(title + (f"\n{subtitle}" if subtitle else ""), fontsize=11)
     fig.tight_layout(rect=(0, 0.06, 1, 0.97 if not subtitle else 0.95))
-    _save(fig, path)
+    save(fig, path)
     return path
 
 
@@ -210,7 +177,7 @@ def sweep_figure(rates_dps: Sequence[float], metrics: Mapping[str, Mapping[str, 
     fig.suptitle("Table-rate sweep, rotation about x on the MEMS preset (ADIS16465-1), "
                  "Earth rotation on; dotted: CINS", fontsize=11)
     fig.tight_layout(rect=(0, 0, 1, 0.95))
-    _save(fig, path)
+    save(fig, path)
     return path
 
 
@@ -256,7 +223,7 @@ def schemes_figure(runs: Sequence[Run], path: Path) -> Path:
     fig.suptitle("Rotation schemes on the MEMS preset (ADIS16465-1), Earth rotation on, "
                  "table rate 36 deg/s about x (North) unless stated", fontsize=11)
     fig.tight_layout(rect=(0, 0, 1, 0.95))
-    _save(fig, path)
+    save(fig, path)
     return path
 
 
@@ -295,7 +262,7 @@ def long_figure(series: Mapping[str, Sequence[tuple[str, FloatArray, FloatArray]
     fig.suptitle(f"Long endurance on the ship, {hours:g} h, vertical channel fixed, Earth "
                  "rotation on", fontsize=11)
     fig.tight_layout(rect=(0, 0, 1, 0.93))
-    _save(fig, path)
+    save(fig, path)
     return path
 
 
@@ -336,5 +303,5 @@ def filter_figure(series: Mapping[str, tuple[FloatArray, FloatArray, FloatArray]
     axes[1].grid(True, alpha=0.3)
     axes[1].legend(fontsize=7)
     fig.tight_layout()
-    _save(fig, path)
+    save(fig, path)
     return path

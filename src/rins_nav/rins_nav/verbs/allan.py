@@ -152,10 +152,10 @@ def analyse(w: np.ndarray, f: np.ndarray, dt_s: float
 
 def _figure(res: dict[str, Any], conf: dict[str, Any] | None, sc: Scenario | None,
             title: str, path: Path) -> None:
-    from rins_nav.report import figures as rfig
+    from rins_nav.report import style
 
-    plt = rfig.plt
-    fig, axes = plt.subplots(1, 2, figsize=(12.0, 5.0), dpi=rfig.DPI)
+    plt = style.plt
+    fig, axes = plt.subplots(1, 2, figsize=(12.0, 5.0), dpi=style.DPI)
     scale = {"gyro": (1.0 / DPH_TO_RPS, "deg/h"), "accel": (1.0, "m/s^2")}
     colors = ("tab:blue", "tab:orange", "tab:green")
     for ax, kind in zip(axes, ("gyro", "accel"), strict=True):
@@ -183,7 +183,7 @@ def _figure(res: dict[str, Any], conf: dict[str, Any] | None, sc: Scenario | Non
         ax.legend(fontsize=7)
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
-    rfig._save(fig, path)
+    style.save(fig, path)
 
 
 def report(res: dict[str, Any], conf: dict[str, Any] | None) -> dict[str, Any]:

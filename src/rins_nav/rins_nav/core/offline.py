@@ -425,6 +425,22 @@ def closed_form_errors(case: dict[str, Any], world: World, t_rel: FloatArray,
     return NavErrors(t_abs, r["attitude_rad"], r["velocity_mps"], r["position_m"])
 
 
+def closed_form_rows(scenario: Scenario, t_s: FloatArray) -> NavErrors | None:
+    """The closed-form errors of a paper case at stamps ``t_s`` [s], or None elsewhere.
+
+    What :func:`navigate` keeps as ``closed_form`` with its rows, for a run that kept none
+    (``rins sim`` writes its rows as they come): the same world, at any stamps (e.g. the
+    rows a figure draws). ``t_s`` are stamps ``epoch_s + t`` as in ``errors.csv``.
+    """
+    if not is_paper_case(scenario):
+        return None
+    world = World.from_scenario(scenario)
+    case = paper_case(scenario, world)
+    assert case is not None
+    t = np.asarray(t_s, dtype=float)
+    return closed_form_errors(case, world, t - scenario.world.epoch_s, t)
+
+
 class EncoderSource(Protocol):
     """Where the encoder readings of a run come from, in order (simulation or a bag)."""
 
@@ -553,6 +569,7 @@ def navigate(scenario: Scenario, world: World, n: int, source: SampleSource,
              timing_s: dict[str, float] | None = None, open_loop: bool = True,
              keep_rows: bool = True, on_rows: Callable[[NavErrors], None] | None = None,
              on_filter: Callable[[Rows], None] | None = None,
+             on_open_loop: Callable[[NavErrors], None] | None = None,
              sensor_truth: dict[str, Any] | None = None,
              prefetch: bool = False, table_memo: TableMemo | None = None) -> OfflineResult:
     """Navigate ``n`` IMU samples and compare them with the truth and the paper's views.
@@ -595,6 +612,9 @@ def navigate(scenario: Scenario, world: World, n: int, source: SampleSource,
     on_filter : callable, optional
         Called with each block of output rows (their filter estimates and covariance; e.g.
         :meth:`FilterCsv.write`) when the navigation has a filter.
+    on_open_loop : callable, optional
+        Called with the open-loop errors of each block of output rows, beside ``on_rows``,
+        when the open loop is computed (e.g. a figure's rows).
     sensor_truth : dict, optional
         The run's turn-on sensor errors (:func:`rins_sim.world.imu_model.draw_unit`), put
         beside the filter's estimates in the summary.
@@ -616,8 +636,8 @@ def navigate(scenario: Scenario, world: World, n: int, source: SampleSource,
                          truth_at, scenario_path=scenario_path, overrides=overrides,
                          chunk=chunk, progress=progress, timing_s=timing_s,
                          open_loop=open_loop, keep_rows=keep_rows, on_rows=on_rows,
-                         on_filter=on_filter, sensor_truth=sensor_truth,
-                         table_memo=table_memo)
+                         on_filter=on_filter, on_open_loop=on_open_loop,
+                         sensor_truth=sensor_truth, table_memo=table_memo)
     finally:
         if ahead is not None:
             ahead.close()
@@ -631,6 +651,7 @@ def _navigate(scenario: Scenario, world: World, n: int, source: SampleSource,
               on_rows: Callable[[NavErrors], None] | None,
               on_filter: Callable[[Rows], None] | None,
               sensor_truth: dict[str, Any] | None,
+              on_open_loop: Callable[[NavErrors], None] | None = None,
               table_memo: TableMemo | None = None) -> OfflineResult:
     """:func:`navigate` without the prefetching."""
     t_start = time.perf_counter()
@@ -669,6 +690,9 @@ def _navigate(scenario: Scenario, world: World, n: int, source: SampleSource,
                 max_abs[i] = np.maximum(max_abs[i], np.max(np.abs(getattr(out, attr)), axis=0))
             if on_rows is not None:
                 on_rows(out)
+            if on_open_loop is not None and ol is not None:
+                o = ol[is_out]
+                on_open_loop(NavErrors(out.t_s, o[:, 0], o[:, 1], o[:, 2]))
         if keep_rows:
             kept.append(block)
             if ol is not None:
@@ -762,6 +786,7 @@ def run_offline(scenario: Scenario, *, scenario_path: str | None = None,
                 progress: ProgressFn | None = None, open_loop: bool = True,
                 keep_rows: bool = True, on_rows: Callable[[NavErrors], None] | None = None,
                 on_filter: Callable[[Rows], None] | None = None,
+                on_open_loop: Callable[[NavErrors], None] | None = None,
                 threads: int = 2,
                 truth_memo: dict[tuple[int, int], tuple[FloatArray, FloatArray]] | None = None,
                 table_memo: TableMemo | None = None) -> OfflineResult:
@@ -781,7 +806,7 @@ def run_offline(scenario: Scenario, *, scenario_path: str | None = None,
         :meth:`rins_nav.verbs.progress.Progress.update`).
     open_loop : bool
         Also compute the paper's open-loop view (see :func:`navigate`).
-    keep_rows, on_rows, on_filter
+    keep_rows, on_rows, on_filter, on_open_loop
         See :func:`navigate` (``rins sim`` writes the rows as they come, keeping none).
     threads : int
         2: generate the next chunk of samples while the current one is navigated, and
@@ -825,5 +850,6 @@ def run_offline(scenario: Scenario, *, scenario_path: str | None = None,
                     scenario_path=scenario_path, overrides=overrides, chunk=chunk,
                     progress=progress, timing_s={"generation": time.perf_counter() - t_start},
                     open_loop=open_loop, keep_rows=keep_rows, on_rows=on_rows,
-                    on_filter=on_filter, sensor_truth=draw_unit(sc.imu),
+                    on_filter=on_filter, on_open_loop=on_open_loop,
+                    sensor_truth=draw_unit(sc.imu),
                     prefetch=prefetch, table_memo=table_memo)

@@ -3,32 +3,45 @@
 ::
 
     rins sim --params FILE [FILE ...] [--set section.name=value ...] [--duration S]
-             [--open-loop] --out DIR
+             [--open-loop] [--compare-cins] [--no-plot] --out DIR
 
-writes ``DIR/summary.json`` and ``DIR/errors.csv``; the computation is
+writes ``DIR/summary.json``, ``DIR/errors.csv`` and their picture ``DIR/errors.png``
+(:mod:`rins_nav.report.run_plots`); the computation is
 :func:`rins_nav.core.offline.run_offline`. The paper's open-loop view (``open_loop`` in the
 summary) is computed for a paper case or with ``--open-loop``
 (:func:`rins_nav.core.offline.wants_open_loop`); elsewhere the summary has ``null`` there.
+``--compare-cins`` also runs the scenario's CINS counterpart (the IMU fixed to the body,
+``nav.mode: cins``) through the same navigator into ``DIR/cins/``, drawn on the same axes.
 """
 
 from __future__ import annotations
 
 import argparse
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 
+from rins_nav.campaign.plan import CINS_OVERRIDES
 from rins_nav.core.offline import (
     ERRORS_FILE,
     FILTER_FILE,
     ErrorsCsv,
     FilterCsv,
+    OfflineResult,
     check_offline,
+    closed_form_rows,
+    output_indices,
     run_offline,
     wants_open_loop,
 )
+from rins_nav.report import run_plots
 from rins_nav.verbs import paths, scenario_args
 from rins_nav.verbs.progress import Progress
-from rins_sim.world.scenario import load_scenario
+from rins_sim.errors import ConfigError
+from rins_sim.world.scenario import Scenario, load_scenario
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -44,8 +57,70 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="also compute the paper's open-loop view (computed by default "
                              "only for a paper case: stationary, IMU fixed or turning about "
                              "one axis)")
+    parser.add_argument("--compare-cins", action="store_true",
+                        help="also run the scenario's CINS counterpart (IMU fixed to the body, "
+                             "nav.mode cins) through the same navigator into DIR/cins/, "
+                             "drawn beside it in errors.png")
+    parser.add_argument("--no-plot", action="store_true",
+                        help="do not draw errors.png")
     parser.add_argument("--no-progress", action="store_true",
                         help="do not show the progress bar")
+
+
+def cins_counterpart(scenario: Scenario) -> Scenario:
+    """The scenario with the IMU fixed to the body and a CINS navigation (``--compare-cins``).
+
+    Raises
+    ------
+    ConfigError
+        When the scenario is a CINS already.
+    """
+    if scenario.nav.mode == "cins":
+        raise ConfigError("--compare-cins: the scenario is a CINS already (nav.mode: cins); "
+                          "it compares a RINS with its CINS counterpart")
+    sc = scenario.with_overrides(list(CINS_OVERRIDES))
+    check_offline(sc)
+    return sc
+
+
+def _tee(*fns: Callable[[Any], None] | None) -> Callable[[Any], None] | None:
+    """One callback calling every given one (None when none is given)."""
+    live = [f for f in fns if f is not None]
+    if not live:
+        return None
+    if len(live) == 1:
+        return live[0]
+
+    def call(x: Any) -> None:
+        for f in live:
+            f(x)
+
+    return call
+
+
+def simulate(scenario: Scenario, out: Path, args: argparse.Namespace, overrides: list[str],
+             rows: run_plots.RunRows | None) -> tuple[OfflineResult, list[Path]]:
+    """One scenario through :func:`run_offline` into ``out``; the files written."""
+    # rows go to errors.csv as they are computed: memory does not grow with the duration
+    csv = ErrorsCsv(out / ERRORS_FILE)
+    fcsv = (FilterCsv(out / FILTER_FILE, scenario.nav.filter_states)
+            if scenario.nav.filter != "none" else None)
+    bar = Progress("rins sim", enabled=not args.no_progress)
+    try:
+        result = run_offline(scenario, scenario_path=" ".join(map(str, args.params)),
+                             overrides=tuple(overrides), progress=bar.update,
+                             open_loop=wants_open_loop(scenario, args.open_loop),
+                             keep_rows=False,
+                             on_rows=_tee(csv.write, rows and rows.on_rows),
+                             on_filter=_tee(fcsv and fcsv.write, rows and rows.on_filter),
+                             on_open_loop=rows and rows.on_open_loop)
+    finally:
+        bar.close()
+        csv.close()
+        if fcsv is not None:
+            fcsv.close()
+    p_sum, p_csv = result.write(out)
+    return result, [p_sum, p_csv] + ([fcsv.path] if fcsv is not None else [])
 
 
 def run(args: argparse.Namespace) -> int:
@@ -59,36 +134,41 @@ def run(args: argparse.Namespace) -> int:
     ConfigError
         For an invalid scenario, override, duration or output directory.
     """
+    t_start = time.perf_counter()
     labelled = scenario_args.labelled_overrides(args)
     overrides = [item for item, _ in labelled]
     scenario = load_scenario(args.params, labelled)
     check_offline(scenario)  # before any file or warning (run_offline checks it again)
+    cins = cins_counterpart(scenario) if args.compare_cins else None
     out = paths.output_dir(args.out, "--out")
     scenario_args.warn(scenario, "rins sim")
-    # rows go to errors.csv as they are computed: memory does not grow with the duration
-    csv = ErrorsCsv(out / ERRORS_FILE)
-    fcsv = (FilterCsv(out / FILTER_FILE, scenario.nav.filter_states)
-            if scenario.nav.filter != "none" else None)
-    bar = Progress("rins sim", enabled=not args.no_progress)
-    try:
-        result = run_offline(scenario, scenario_path=" ".join(map(str, args.params)),
-                             overrides=tuple(overrides), progress=bar.update,
-                             open_loop=wants_open_loop(scenario, args.open_loop),
-                             keep_rows=False, on_rows=csv.write,
-                             on_filter=None if fcsv is None else fcsv.write)
-    finally:
-        bar.close()
-        csv.close()
-        if fcsv is not None:
-            fcsv.close()
-    p_sum, p_csv = result.write(out)
-    fe = result.final
-    print(f"rins sim: {result.mode}, {result.n_imu} IMU samples, "
-          f"{result.scenario.world.duration_s:g} s; final attitude error "
-          f"{np.linalg.norm(fe.attitude_rad[-1]):.3e} rad, position error "
-          f"{np.linalg.norm(fe.position_m[-1]):.3e} m")
-    if fcsv is not None:
-        print(f"wrote {p_sum}, {p_csv} and {fcsv.path}")
-    else:
-        print(f"wrote {p_sum} and {p_csv}")
+    # matplotlib is imported and the figure's panels built while the run goes
+    pre = None if args.no_plot else run_plots.preload()
+    runs = [(scenario, out, scenario.nav.mode.upper())]
+    if cins is not None:
+        runs.append((cins, paths.output_dir(out / "cins", "--out"), "CINS"))
+    stacks = []
+    for sc, where, label in runs:
+        rows = None if args.no_plot else run_plots.RunRows(len(output_indices(sc)) + 1)
+        result, written = simulate(sc, where, args, overrides, rows)
+        fe = result.final
+        print(f"rins sim: {label.lower() if where != out else result.mode}, "
+              f"{result.n_imu} IMU samples, {result.scenario.world.duration_s:g} s; final "
+              f"attitude error {np.linalg.norm(fe.attitude_rad[-1]):.3e} rad, position error "
+              f"{np.linalg.norm(fe.position_m[-1]):.3e} m")
+        print("wrote " + ", ".join(map(str, written[:-1])) + f" and {written[-1]}")
+        if rows is not None:
+            stacks.append(rows.stack(label, lambda t, sc=sc: closed_form_rows(sc, t)))
+    if stacks:
+        t_run = time.perf_counter() - t_start
+        source = " ".join(map(str, args.params)) + "".join(f" --set {o}" for o in overrides)
+        drawn = run_plots.errors_figure(
+            stacks[::-1], out / run_plots.ERRORS_FIGURE,
+            title=run_plots.errors_title("rins sim", source),
+            subtitle=run_plots.describe(scenario)
+            + (" (CINS: the IMU fixed to the body)" if cins is not None else ""),
+            preloaded=pre)
+        print(f"wrote {drawn.path} in {drawn.seconds:.2f} s, {drawn.waited_s:.2f} s of it "
+              f"waiting for matplotlib ({100 * drawn.seconds / t_run:.0f} % of the run's "
+              f"{t_run:.2f} s; {drawn.note})")
     return 0

@@ -12,7 +12,9 @@ import subprocess
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
+from PIL import Image
 
 from rins_msgs.msg import NavError
 from rins_nav.core.offline import run_offline
@@ -90,7 +92,22 @@ def test_live_errors_equal_rins_sim_on_a_paper_case(ros_node, spawn, tmp_path, o
         assert worst <= 1e-9
         fin = off.final.position_m[0]
         assert f"{fin[0]:+.3e}" in out  # the final table printed by rins run
+        # the rows rins run received, in its log folder: rins sim's rows (and the last one)
+        got = np.loadtxt(tmp_path / "log" / f"errors_{mode}.csv", delimiter=",", skiprows=1)
+        t_want, p_want = off.t_s, off.errors.position_m
+        if off.k[-1] != sc.n_imu_samples:  # the last sample is a row of its own
+            t_want = np.append(t_want, off.final.t_s)
+            p_want = np.concatenate([p_want, off.final.position_m])
+        np.testing.assert_allclose(got[:, 0], t_want, rtol=0, atol=1e-9)
+        np.testing.assert_allclose(got[:, 7:10], p_want, rtol=1e-9, atol=1e-12)
     assert "CINS  final" in out and "RINS  final" in out
+    # the picture of those rows, named in the final lines
+    png = tmp_path / "log" / "errors.png"
+    assert f"wrote {png} in " in out and "errors_cins.csv" in out
+    assert png.stat().st_size > 20_000
+    img = np.asarray(Image.open(png).convert("RGB"))
+    assert img.shape[0] >= 500 and 0.01 < np.any(img < 200, axis=-1).mean() < 0.6
+    assert "rows, all drawn" in Image.open(png).text["Description"]
 
 
 def test_sixty_seconds_live_nothing_lost(ros_node, spawn, tmp_path):

@@ -94,7 +94,8 @@ def reference(bag: Path, work: Path) -> Reference:
     status, out, err = run_cli(["bag", "info", str(bag), "--json"])
     assert status == 0, err
     dest = work / "reference"
-    status, _, err = run_cli(["replay", str(bag), "--offline", "--out", str(dest)])
+    status, _, err = run_cli(["replay", str(bag), "--offline", "--out", str(dest),
+                              "--no-plot"])
     assert status == 0, err
     return Reference(info_result(out), errors_files(dest))
 
@@ -216,7 +217,7 @@ def run_cases(clean: Path, work: Path, n_cases: int, seed: int, *,
         result.cases += 1
         for command, argv in (("info", ["bag", "info", str(bag), "--json"]),
                               ("replay", ["replay", str(bag), "--offline", "--out",
-                                          str(work / "out")])):
+                                          str(work / "out"), "--no-plot"])):
             shutil.rmtree(work / "out", ignore_errors=True)
             try:
                 status, out, err = run_cli(argv)

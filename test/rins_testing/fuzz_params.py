@@ -286,7 +286,8 @@ def run_case(case: Case, tmp: Path) -> Outcome:
     argv = ["sim", "--params", str(f)]
     for s in case.sets:
         argv += ["--set", s]
-    argv += ["--duration", repr(DURATION_S), "--out", str(out), "--no-progress"]
+    # the figure is not what is fuzzed here (its own tests draw diverged runs)
+    argv += ["--duration", repr(DURATION_S), "--out", str(out), "--no-progress", "--no-plot"]
     err, so = io.StringIO(), io.StringIO()
     try:
         with contextlib.redirect_stderr(err), contextlib.redirect_stdout(so):

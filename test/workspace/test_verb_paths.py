@@ -25,12 +25,12 @@ def _no_work(*_args, **_kwargs):
 @pytest.fixture
 def no_work(monkeypatch):
     import rins_nav.bag.renav as renav
+    import rins_nav.core.offline as offline
     import rins_nav.live.pipeline as pipeline
     import rins_nav.verbs.record as record
     import rins_nav.verbs.report as report
-    import rins_nav.verbs.sim as sim
 
-    monkeypatch.setattr(sim, "run_offline", _no_work)
+    monkeypatch.setattr(offline, "run_offline", _no_work)  # rins sim imports it when it runs
     monkeypatch.setattr(report, "make_report", _no_work)
     monkeypatch.setattr(pipeline.Pipeline, "run", _no_work)
     monkeypatch.setattr(record, "record", _no_work)

@@ -46,6 +46,15 @@ also watches this process's pid itself (``$RINS_PARENT_PID``,
 
 ``--record DIR`` also starts ``rins record`` (issue 5) on the run's topics, before the
 simulators publish, and stops it first at the end so that it drains everything.
+
+The picture: the error rows the command receives from each navigator (``/<mode>/nav/error``)
+go, as they come, to ``errors_<mode>.csv`` in the log folder (the columns of ``rins sim``'s
+``errors.csv``, :class:`ReceivedRows`), and at the end into ``errors.png``
+(:func:`rins_nav.report.run_plots.errors_figure`, CINS and RINS on the same axes), written
+into the ``--record`` directory beside the bag, else into the log folder, and named in the
+final lines; ``plot=False`` (``--no-plot``) writes neither. The figure is drawn in this
+process (it holds DDS threads, which must not be forked), matplotlib imported by a
+background thread while the run goes.
 """
 
 from __future__ import annotations
@@ -124,6 +133,56 @@ class Child:
         return "\n".join(lines[-n:])
 
 
+class ReceivedRows:
+    """The error rows received from one navigator: to a CSV as they come, kept for the figure.
+
+    Parameters
+    ----------
+    path : Path
+        ``errors_<mode>.csv`` (the header of ``errors.csv``).
+    expected_rows : int
+        Output rows of the stack (sets the figure's bins).
+    """
+
+    FLUSH = 256
+    """Rows buffered before they are written."""
+
+    def __init__(self, path: Path, expected_rows: int) -> None:
+        from rins_nav.core.offline import ErrorsCsv
+        from rins_nav.report.run_rows import RunRows
+
+        self.csv = ErrorsCsv(path)
+        self.rows = RunRows(expected_rows)
+        self.count = 0
+        self._buf: list[tuple[float, ...]] = []
+
+    def add(self, msg: Any) -> None:
+        """One ``rins_msgs/NavError`` (its stamp, attitude, velocity and position errors)."""
+        a, v, p = msg.attitude_error_ned, msg.velocity_error_ned, msg.position_error_ned
+        self._buf.append((msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9,
+                          a.x, a.y, a.z, v.x, v.y, v.z, p.x, p.y, p.z))
+        self.count += 1
+        if len(self._buf) >= self.FLUSH:
+            self.flush()
+
+    def flush(self) -> None:
+        """Write the buffered rows."""
+        if not self._buf:
+            return
+        from rins_nav.core.nav_errors import NavErrors
+
+        d = np.asarray(self._buf, dtype=float)
+        self._buf = []
+        e = NavErrors(d[:, 0], d[:, 1:4], d[:, 4:7], d[:, 7:10])
+        self.csv.write(e)
+        self.rows.on_rows(e)
+
+    def close(self) -> None:
+        """Write what is left and close the CSV."""
+        self.flush()
+        self.csv.close()
+
+
 @dataclass
 class StackState:
     """What the pipeline knows about one mode's stack."""
@@ -135,6 +194,7 @@ class StackState:
     last_error: Any = None
     final_error: Any = None
     diag: dict[str, dict[str, str]] = field(default_factory=dict)
+    received: ReceivedRows | None = None
 
 
 # ---------------------------------------------------------------------------------------------
@@ -319,8 +379,10 @@ class Pipeline:
 
     def __init__(self, params: Path, overrides: list[str], scenario: Scenario,
                  stacks: dict[str, Scenario], rate: float | None, record: str | None,
-                 log_dir: str | None, quiet: bool, domain: ros_env.DomainLock) -> None:
+                 log_dir: str | None, quiet: bool, domain: ros_env.DomainLock,
+                 plot: bool = True) -> None:
         self.params = params
+        self.plot = plot
         self.domain = domain
         self.run_id = f"{os.getpid()}-{time.time_ns()}"
         self.overrides = qualify_overrides(overrides)
@@ -347,6 +409,7 @@ class Pipeline:
         self._last_foreign_check = 0.0
         self._foreign_seen: float | None = None
         self.foreign: str | None = None
+        self._plotter: Any = None
 
     # -- processes -----------------------------------------------------------------------
     def _env(self) -> dict[str, str]:
@@ -455,6 +518,11 @@ class Pipeline:
 
         for s in previous:
             signal.signal(s, on_signal)
+        if self.plot:
+            from rins_nav.report.plotter import Plotter
+
+            self._plotter = Plotter(fork=False)  # before rclpy's threads: nothing is forked
+            self._open_received()
         context = rclpy.Context()
         rclpy.init(context=context, domain_id=self.domain.domain_id,
                    signal_handler_options=SignalHandlerOptions.NO)
@@ -490,8 +558,59 @@ class Pipeline:
         if self.stop_signal is not None:
             print(f"rins run: stopped by {signal.Signals(self.stop_signal).name} after "
                   f"{time.monotonic() - self.t_start:.1f} s", file=sys.stderr)
+        self._draw()
         print(f"rins run: node output in {self.log_dir}", file=sys.stderr)
         return status
+
+    # -- the picture -----------------------------------------------------------------------
+    def figure_path(self) -> Path:
+        """Where ``errors.png`` goes: beside the bag when recording, else the log folder."""
+        from rins_nav.report.run_plots import ERRORS_FIGURE
+
+        return (Path(self.record) if self.record is not None else self.log_dir) / ERRORS_FIGURE
+
+    def _open_received(self) -> None:
+        from rins_nav.core.offline import output_indices
+
+        self.log_dir.mkdir(parents=True, exist_ok=True)
+        for st in self.state.values():
+            sc = self.stacks[st.mode]
+            st.received = ReceivedRows(self.log_dir / f"errors_{st.mode}.csv",
+                                       len(output_indices(sc)) + 1)
+
+    def _draw(self) -> None:
+        """Close the CSVs of the received rows and draw them (the final lines name both)."""
+        if self._plotter is None:
+            return
+        from rins_nav.report import run_plots
+
+        got = [(st.mode, st.received) for st in self.state.values() if st.received is not None]
+        for _, rec in got:
+            rec.close()
+        csvs = ", ".join(f"{rec.csv.path.name} ({rec.count} rows)" for _, rec in got)
+        with_rows = [(mode, rec) for mode, rec in got if rec.count]
+        try:
+            if not with_rows:
+                print(f"rins run: no error row received: no {run_plots.ERRORS_FIGURE} "
+                      f"({csvs} in {self.log_dir})", file=sys.stderr)
+                return
+            source = str(self.params) + "".join(f" --set {o}" for o in self.overrides)
+            sub = run_plots.describe(self.stacks[with_rows[-1][0]])
+            if len(with_rows) > 1:
+                sub += " (CINS: the IMU fixed to the body)"
+            drawn = self._plotter.errors(
+                [rec.rows.stack(mode.upper()) for mode, rec in with_rows], self.figure_path(),
+                title=run_plots.errors_title("rins run", source),
+                subtitle=sub + "; the rows received over DDS")
+        except Exception as exc:  # noqa: BLE001 - a figure never fails the run it shows
+            print(f"rins run: warning: {run_plots.ERRORS_FIGURE} not drawn: "
+                  f"{type(exc).__name__}: {exc}", file=sys.stderr)
+            return
+        finally:
+            self._plotter.close()
+        run_s = time.monotonic() - self.t_start
+        print(f"rins run: {run_plots.cost_line(drawn, run_s)}; drawn from {csvs} in "
+              f"{self.log_dir}", file=sys.stderr)
 
     def _make_watcher(self, context: Any) -> tuple[Any, Any]:
         import rclpy
@@ -506,6 +625,8 @@ class Pipeline:
         for st in self.state.values():
             def on_error(msg: Any, st: StackState = st) -> None:
                 st.last_error = msg
+                if st.received is not None:
+                    st.received.add(msg)
                 if msg.imu_samples == st.n_imu:
                     st.final_error = msg
 

@@ -11,25 +11,19 @@ figures, in the style of :mod:`rins_nav.report.style` (the report's and the camp
   track on a local east-north map with its start and end, attitude, velocity, height, the
   filter's 1-sigma, and with a reference the errors beside it.
 
-Both draw from CSV-shaped arrays (the columns of ``errors.csv``:
-:class:`rins_nav.core.nav_errors.NavErrors`), reduced for drawing by a :class:`RowKeeper`:
-every row up to :data:`MAX_POINTS`, beyond that the smallest and the largest value of each
-column in every bin of consecutive rows (each drawn point is a row of the CSV; peaks and
-the envelope of an oscillation survive; the figure says so). A keeper is fed as the rows
-are computed or received, so memory does not grow with the run.
-
-This module imports numpy only; matplotlib (:mod:`rins_nav.report.style`, about half a
-second to import) is imported when a figure is drawn: a verb imports that module in the
-background while its run goes (:func:`preload`).
+Both draw CSV-shaped arrays kept by :mod:`rins_nav.report.run_rows` (decimated for drawing
+as the figure states). This module imports numpy only; matplotlib
+(:mod:`rins_nav.report.style`, about half a second to import) is imported when a figure is
+drawn, and a verb has that done in a helper process while its run goes
+(:mod:`rins_nav.report.plotter`).
 """
 
 from __future__ import annotations
 
 import importlib
 import math
-import threading
 import time
-from collections.abc import Sequence
+from collections.abc import Collection, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -37,14 +31,12 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from rins_nav.core.nav_errors import NavErrors
+from rins_nav.report.run_rows import MAX_POINTS, Kept, RowKeeper, Solution, StackErrors
 
 FloatArray = NDArray[np.float64]
 
 ERRORS_FIGURE = "errors.png"
 SOLUTION_FIGURE = "solution.png"
-MAX_POINTS = 2000
-"""Rows drawn per series at most; a longer series is drawn as min/max per bin."""
 LOG_RATIO = 30.0
 """A panel draws ``|error|`` on a log axis where the peaks of its series differ by more."""
 QUANTITIES = ("attitude", "velocity", "position")
@@ -52,247 +44,55 @@ CHANNELS = ("N", "E", "D")
 STYLE_MODULE = "rins_nav.report.style"
 
 
+def style() -> Any:
+    """:mod:`rins_nav.report.style` (imports matplotlib the first time)."""
+    return importlib.import_module(STYLE_MODULE)
+
+
 # ---------------------------------------------------------------------------------------------
-# rows for drawing
+# errors.png
 
 
-@dataclass(frozen=True, eq=False)
-class Kept:
-    """The rows of a series as drawn.
+@dataclass(eq=False)
+class Drawn:
+    """A figure written.
 
     Attributes
     ----------
-    t_s : ndarray, shape (m, c)
-        Stamp of each kept value [s] (per column: a decimated column keeps its own rows).
-    values : ndarray, shape (m, c)
-        The values (SI), in the columns' order.
-    rows : int
-        Rows the series had.
-    step : int
-        Rows per bin (1: every row is drawn).
+    path : Path
+    seconds : float
+        Wall time of the drawing [s] (as the verb waited for it: the wait for the import
+        included, :attr:`waited_s`).
+    figure : matplotlib.figure.Figure or None
+        The figure (closed; its artists keep their data); None when a helper process drew
+        it (:class:`rins_nav.report.plotter.Plotter`).
+    lines : dict
+        ``(label, view, column) -> (x, y)``: the data of every series as the figure's
+        artists hold it, read off them after drawing (view ``full``, ``overlay`` or
+        ``sigma``; columns as in the CSV, 0-based after ``t_s``; a band's outline).
+    scales : dict
+        ``column -> (unit, SI value of one unit, log)``: a line's y data is
+        ``value / scale`` (``|value| / scale`` on a log axis).
+    t_origin_s, t_unit_s : float
+        x data is ``(t_s - t_origin_s) / t_unit_s``.
+    waited_s : float
+        Part of ``seconds`` spent waiting for matplotlib's import and the skeleton [s].
+    note : str
+        What was drawn (rows, decimation, axes), also written into the PNG's Description.
+    rgba : ndarray or None
+        The rendered image, shape (height, width, 4), when drawn ``to_buffer``.
     """
 
-    t_s: FloatArray
-    values: FloatArray
-    rows: int
-    step: int
-
-    @property
-    def decimated(self) -> bool:
-        """Whether the series is drawn as min/max per bin."""
-        return self.step > 1
-
-    def column(self, i: int) -> tuple[FloatArray, FloatArray]:
-        """Stamps and values of column ``i``."""
-        return self.t_s[:, i], self.values[:, i]
-
-
-class RowKeeper:
-    """Keeps the rows of a series for drawing, in bounded memory.
-
-    Up to ``points`` rows (``expected_rows <= points``) every row is kept. Beyond, the rows
-    are cut into bins of ``step = ceil(expected_rows / (points / 2))`` consecutive rows and
-    each column keeps, per bin, its smallest and its largest value at their own stamps (in
-    time order), and the last row: about ``points`` values per column, each one a row of
-    the series.
-
-    Parameters
-    ----------
-    expected_rows : int
-        Rows the series will have (sets the bin; more rows only make more bins).
-    columns : int
-        Values per row (9 for the errors: attitude, velocity, position, N/E/D each).
-    points : int
-        Rows drawn at most.
-    """
-
-    def __init__(self, expected_rows: int, columns: int = 9, points: int = MAX_POINTS) -> None:
-        self.columns = int(columns)
-        self.step = 1 if expected_rows <= points else math.ceil(expected_rows / (points // 2))
-        self.rows = 0
-        self._t: list[FloatArray] = []
-        self._v: list[FloatArray] = []
-        self._pend_t = np.empty(0)
-        self._pend_v = np.empty((0, self.columns))
-        self._last: tuple[float, FloatArray] | None = None
-
-    def add(self, t_s: FloatArray, values: FloatArray) -> None:
-        """Append rows: stamps (n,) [s] and values (n, columns)."""
-        t = np.asarray(t_s, dtype=float).reshape(-1)
-        v = np.asarray(values, dtype=float).reshape(t.shape[0], self.columns)
-        if not t.shape[0]:
-            return
-        self.rows += t.shape[0]
-        self._last = (float(t[-1]), v[-1].copy())
-        if self.step == 1:
-            self._t.append(np.repeat(t[:, None], self.columns, axis=1))
-            self._v.append(v.copy())
-            return
-        if self._pend_t.shape[0]:
-            t = np.concatenate([self._pend_t, t])
-            v = np.concatenate([self._pend_v, v])
-        whole = t.shape[0] // self.step * self.step
-        if whole:
-            self._add_bins(t[:whole], v[:whole], self.step)
-        self._pend_t, self._pend_v = t[whole:].copy(), v[whole:].copy()
-
-    def add_errors(self, e: NavErrors) -> None:
-        """Append rows of errors (the columns of ``errors.csv``)."""
-        self.add(e.t_s, error_values(e))
-
-    def _add_bins(self, t: FloatArray, v: FloatArray, size: int) -> None:
-        bt, bv = minmax_bins(t, v, size)
-        self._t.append(bt)
-        self._v.append(bv)
-
-    def kept(self) -> Kept:
-        """The rows as drawn (the keeper can go on taking rows)."""
-        t_parts, v_parts = list(self._t), list(self._v)
-        if self._pend_t.shape[0]:  # the last bin, not full
-            bt, bv = minmax_bins(self._pend_t, self._pend_v, self._pend_t.shape[0])
-            t_parts.append(bt)
-            v_parts.append(bv)
-        if not t_parts:
-            empty = np.empty((0, self.columns))
-            return Kept(empty, empty.copy(), 0, self.step)
-        t, v = np.concatenate(t_parts), np.concatenate(v_parts)
-        if self.step > 1 and self._last is not None and np.any(t[-1] != self._last[0]):
-            # the last row (the final errors), in every column
-            t = np.concatenate([t, np.full((1, self.columns), self._last[0])])
-            v = np.concatenate([v, self._last[1][None]])
-        return Kept(t, v, self.rows, self.step)
-
-
-def minmax_bins(t_s: FloatArray, values: FloatArray, size: int) -> tuple[FloatArray, FloatArray]:
-    """The rows of the smallest and the largest value per bin and column, in time order.
-
-    Bins are ``size`` consecutive rows.
-
-    Parameters
-    ----------
-    t_s : ndarray, shape (n,)
-        Stamps, ``n`` a multiple of ``size``.
-    values : ndarray, shape (n, c)
-        NaN is skipped (a bin of NaN keeps a NaN: a gap in the line).
-
-    Returns
-    -------
-    t_s, values : ndarray, shape (2 n / size, c)
-    """
-    c = values.shape[1]
-    nb = t_s.shape[0] // size
-    vv = values.reshape(nb, size, c)
-    nan = np.isnan(vv)
-    lo = np.argmin(np.where(nan, np.inf, vv), axis=1)
-    hi = np.argmax(np.where(nan, -np.inf, vv), axis=1)
-    base = (np.arange(nb) * size)[:, None]
-    idx = np.stack([base + np.minimum(lo, hi), base + np.maximum(lo, hi)],
-                   axis=1).reshape(2 * nb, c)
-    return t_s[idx], np.take_along_axis(values, idx, axis=0)
-
-
-def error_values(e: NavErrors) -> FloatArray:
-    """The nine error columns of ``errors.csv`` (attitude, velocity, position, N/E/D)."""
-    return np.concatenate([e.attitude_rad, e.velocity_mps, e.position_m], axis=1)
-
-
-def keep_errors(e: NavErrors, points: int = MAX_POINTS) -> Kept:
-    """The drawn rows of errors held in memory."""
-    k = RowKeeper(int(e.t_s.shape[0]), 9, points)
-    k.add_errors(e)
-    return k.kept()
-
-
-def read_errors_csv(path: str | Path) -> NavErrors:
-    """``errors.csv`` read back (the header of :data:`rins_nav.core.offline.CSV_HEADER`).
-
-    Raises
-    ------
-    ValueError
-        If the file does not have the ten columns of ``errors.csv``.
-    """
-    from rins_nav.core.offline import CSV_HEADER
-
-    p = Path(path)
-    with p.open(encoding="utf-8") as f:
-        header = f.readline().strip()
-        if header != CSV_HEADER:
-            raise ValueError(f"{p}: header {header!r}, expected {CSV_HEADER!r}")
-        data = np.loadtxt(f, delimiter=",", ndmin=2)
-    if data.shape[0] and data.shape[1] != 10:
-        raise ValueError(f"{p}: {data.shape[1]} columns, expected 10")
-    data = data.reshape(-1, 10)
-    return NavErrors(data[:, 0], data[:, 1:4], data[:, 4:7], data[:, 7:10])
-
-
-class RunRows:
-    """What a figure keeps of one navigation as its rows come: errors, open loop, 1-sigma.
-
-    Its methods are the callbacks of :func:`rins_nav.core.offline.run_offline`
-    (``on_rows``, ``on_open_loop``, ``on_filter``); a live run feeds :meth:`on_rows`
-    with the rows it receives.
-
-    Parameters
-    ----------
-    expected_rows : int
-        Output rows of the run (sets the bins of the :class:`RowKeeper`).
-    """
-
-    def __init__(self, expected_rows: int, points: int = MAX_POINTS) -> None:
-        self.full = RowKeeper(expected_rows, 9, points)
-        self.open_loop = RowKeeper(expected_rows, 9, points)
-        self.sigma = RowKeeper(expected_rows, 9, points)
-
-    def on_rows(self, e: NavErrors) -> None:
-        """Errors of some output rows."""
-        self.full.add_errors(e)
-
-    def on_open_loop(self, e: NavErrors) -> None:
-        """Open-loop errors of the same rows."""
-        self.open_loop.add_errors(e)
-
-    def on_filter(self, rows: Any) -> None:
-        """Output rows with the filter's covariance (``rins_nav.core.stream.Rows``)."""
-        cov = getattr(rows, "filter_cov", None)
-        if cov is None or not len(rows.t_s):
-            return
-        d = np.diagonal(np.asarray(cov), axis1=-2, axis2=-1)[:, :9]
-        self.sigma.add(rows.t_s, np.sqrt(np.maximum(d, 0.0)))
-
-    def stack(self, label: str, closed_form: Any = None) -> StackErrors:
-        """The navigation to draw; ``closed_form(t_s) -> NavErrors | None`` overlays it.
-
-        The closed form is evaluated at the drawn stamps; without one, the open-loop view
-        is overlaid when the run computed it.
-        """
-        full = self.full.kept()
-        overlay, kind = None, ""
-        if closed_form is not None and full.t_s.shape[0]:
-            cf = closed_form(full.t_s.reshape(-1))
-            if cf is not None:
-                m = full.t_s.shape[0]
-                vals = error_values(cf).reshape(m, 9, 9)[:, np.arange(9), np.arange(9)]
-                overlay, kind = Kept(full.t_s, vals, full.rows, full.step), "closed form"
-        if overlay is None and self.open_loop.rows:
-            overlay, kind = self.open_loop.kept(), "open loop"
-        sigma = self.sigma.kept() if self.sigma.rows else None
-        return StackErrors(label, full, overlay, kind, sigma)
-
-
-def result_stack(result: Any, label: str, points: int = MAX_POINTS) -> StackErrors:
-    """The navigation to draw from a run that kept its rows (``OfflineResult``)."""
-    rows = RunRows(result.n_rows, points)
-    if result.errors is not None:
-        rows.on_rows(result.errors)
-    overlay = result.closed_form if result.closed_form is not None else result.open_loop
-    kind = "closed form" if result.closed_form is not None else "open loop"
-    if result.filter_cov is not None and result.t_s is not None:
-        d = np.diagonal(result.filter_cov, axis1=-2, axis2=-1)[:, :9]
-        rows.sigma.add(result.t_s, np.sqrt(np.maximum(d, 0.0)))
-    st = rows.stack(label)
-    if overlay is not None:
-        st = StackErrors(label, st.full, keep_errors(overlay, points), kind, st.sigma)
-    return st
+    path: Path
+    seconds: float
+    figure: Any
+    lines: dict[tuple[str, str, int], Any] = field(default_factory=dict)
+    scales: dict[int, tuple[str, float, bool]] = field(default_factory=dict)
+    t_origin_s: float = 0.0
+    t_unit_s: float = 1.0
+    waited_s: float = 0.0
+    note: str = ""
+    rgba: Any = None
 
 
 def describe(scenario: Any) -> str:
@@ -320,133 +120,13 @@ def errors_title(verb: str, source: str) -> str:
             "position; units per panel)")
 
 
-# ---------------------------------------------------------------------------------------------
-# background import
-
-
-def import_in_background(module: str) -> threading.Thread:
-    """Start importing ``module`` in a daemon thread (while a run goes).
-
-    A later import of it waits for the thread's to finish (Python's import lock) or, if
-    that one failed, raises the error itself.
-    """
-
-    def _load() -> None:
-        try:
-            importlib.import_module(module)
-        except Exception:  # noqa: S110 - the main thread's import reports it
-            pass
-
-    th = threading.Thread(target=_load, name=f"import {module}", daemon=True)
-    th.start()
-    return th
-
-
-class Preload:
-    """matplotlib imported and the ``errors.png`` skeleton built in the background.
-
-    A verb makes one as its run starts: the import (about half a second) and the nine
-    empty panels (their ticks and fonts drawn once) are done by a daemon thread while the
-    navigation kernels run (they release the GIL); :func:`errors_figure` then only draws the
-    data. Whatever fails in the thread is raised again by the drawing in the caller's
-    thread.
-    """
-
-    def __init__(self, errors_skeleton: bool = True) -> None:
-        self._skeleton: Any = None
-        self._want = errors_skeleton
-        self._thread = threading.Thread(target=self._load, name="rins-plot-preload",
-                                        daemon=True)
-        self._thread.start()
-
-    def _load(self) -> None:
-        try:
-            st = _style()
-            if self._want:
-                self._skeleton = _errors_skeleton(st)
-        except Exception:  # noqa: S110 - the drawing, in the caller's thread, reports it
-            pass
-
-    def take_errors_skeleton(self) -> Any:
-        """The skeleton ``(figure, axes)`` (waits for the thread), or None; given once."""
-        self._thread.join()
-        sk, self._skeleton = self._skeleton, None
-        return sk
-
-
-def preload(errors_skeleton: bool = True) -> Preload:
-    """Start importing matplotlib (and building the errors skeleton) in the background."""
-    return Preload(errors_skeleton)
-
-
-def _style() -> Any:
-    return importlib.import_module(STYLE_MODULE)
-
-
-# ---------------------------------------------------------------------------------------------
-# errors.png
-
-
-@dataclass(frozen=True, eq=False)
-class StackErrors:
-    """One navigation's errors to draw.
-
-    Attributes
-    ----------
-    label : str
-        ``CINS``, ``RINS`` or a stack's name.
-    full : Kept
-        The errors of the navigation (9 columns).
-    overlay : Kept or None
-        The closed form or the open-loop view at the same kind of rows (9 columns).
-    overlay_kind : str
-        ``closed form`` or ``open loop``.
-    sigma : Kept or None
-        The filter's 1-sigma of psi, dv, dr N/E/D (9 columns, SI).
-    """
-
-    label: str
-    full: Kept
-    overlay: Kept | None = None
-    overlay_kind: str = ""
-    sigma: Kept | None = None
-
-
-@dataclass(eq=False)
-class Drawn:
-    """A figure written.
-
-    Attributes
-    ----------
-    path : Path
-    seconds : float
-        Wall time of the drawing, the wait for matplotlib's import included [s].
-    figure : matplotlib.figure.Figure
-        The figure (closed; its artists keep their data).
-    lines : dict
-        ``(label, view, column) -> Line2D`` of every series drawn (view ``full``,
-        ``overlay`` or ``sigma``; columns as in the CSV, 0-based after ``t_s``).
-    scales : dict
-        ``column -> (unit, SI value of one unit, log)``: a line's y data is
-        ``value / scale`` (``|value| / scale`` on a log axis).
-    t_origin_s, t_unit_s : float
-        x data is ``(t_s - t_origin_s) / t_unit_s``.
-    waited_s : float
-        Part of ``seconds`` spent waiting for the background import (:class:`Preload`) or
-        importing matplotlib [s].
-    note : str
-        What was drawn (rows, decimation, axes), also written into the PNG's Description.
-    """
-
-    path: Path
-    seconds: float
-    figure: Any
-    lines: dict[tuple[str, str, int], Any] = field(default_factory=dict)
-    scales: dict[int, tuple[str, float, bool]] = field(default_factory=dict)
-    t_origin_s: float = 0.0
-    t_unit_s: float = 1.0
-    waited_s: float = 0.0
-    note: str = ""
+def cost_line(drawn: Drawn, run_s: float) -> str:
+    """The verb's line naming the figure and what it cost beside the run it shows."""
+    wait = (f", {drawn.waited_s:.2f} s of it for matplotlib's import"
+            if drawn.waited_s >= 0.005 else "")
+    share = 100.0 * drawn.seconds / run_s if run_s > 0.0 else math.inf
+    return (f"wrote {drawn.path} in {drawn.seconds:.2f} s{wait} ({share:.0f} % of the "
+            f"{run_s:.2f} s before it; {drawn.note})")
 
 
 def color_of(label: str, i: int) -> str:
@@ -500,8 +180,14 @@ def _rows_note(stacks: Sequence[StackErrors]) -> str:
     return "; ".join(parts)
 
 
-def _errors_skeleton(st: Any) -> tuple[Any, Any]:
-    """The nine empty panels of ``errors.png``, drawn once (ticks made, glyphs cached)."""
+def errors_skeleton() -> tuple[Any, Any]:
+    """The nine empty panels of ``errors.png``, drawn once: ``(figure, axes (3, 3))``.
+
+    The ticks are made and the glyphs cached by that first draw, so that
+    :func:`errors_figure` given the skeleton draws the data only (a helper process builds
+    it while the run goes).
+    """
+    st = style()
     from matplotlib import ticker
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
@@ -524,7 +210,9 @@ FIGSIZE = (12.8, 8.6)
 
 
 def errors_figure(stacks: Sequence[StackErrors], path: str | Path, *, title: str,
-                  subtitle: str = "", preloaded: Preload | None = None) -> Drawn:
+                  subtitle: str = "", skeleton: tuple[Any, Any] | None = None,
+                  panels: Collection[int] | None = None, decorations: bool = True,
+                  to_buffer: bool = False) -> Drawn:
     """Draw ``errors.png``: the errors over time, one panel per quantity and axis.
 
     Rows: attitude, velocity, position; columns: N, E, D. Each navigation in its colour
@@ -545,27 +233,32 @@ def errors_figure(stacks: Sequence[StackErrors], path: str | Path, *, title: str
         First title line (e.g. the scenario and the units).
     subtitle : str
         Second title line.
-    preloaded : Preload, optional
-        The skeleton built in the background while the run went (:func:`preload`).
+    skeleton : (figure, axes), optional
+        :func:`errors_skeleton`, built beforehand (used once).
+    panels : collection of int, optional
+        Draw only these panels (``3 * quantity + axis``), the others left blank; default
+        all (two processes draw a figure in two parts: :mod:`rins_nav.report.plotter`).
+    decorations : bool
+        Draw the title, the legend and the note.
+    to_buffer : bool
+        Render into :attr:`Drawn.rgba` instead of writing ``path``.
 
     Returns
     -------
     Drawn
     """
     t_start = time.perf_counter()
-    sk = preloaded.take_errors_skeleton() if preloaded is not None else None
-    st = _style()
+    st = style()
     from matplotlib import ticker
 
-    waited = time.perf_counter() - t_start
-
-    fig, axes = sk if sk is not None else _errors_skeleton(st)
+    fig, axes = skeleton if skeleton is not None else errors_skeleton()
     path = Path(path)
-    live = [s for s in stacks if s.full.t_s.shape[0]]
+    chosen = set(range(9)) if panels is None else set(panels)
+    live = [finite(s) for s in stacks if s.full.t_s.shape[0]]
     t0 = min((float(np.nanmin(s.full.t_s)) for s in live), default=0.0)
     t1 = max((float(np.nanmax(s.full.t_s)) for s in live), default=1.0)
     tdiv, tname = time_axis(t0, t1)
-    drawn = Drawn(path, 0.0, fig, t_origin_s=t0, t_unit_s=tdiv, waited_s=waited)
+    drawn = Drawn(path, 0.0, fig, t_origin_s=t0, t_unit_s=tdiv)
     logs = []
     with_overlay = any(s.overlay is not None for s in live)
     for qi, q in enumerate(QUANTITIES):
@@ -579,39 +272,75 @@ def errors_figure(stacks: Sequence[StackErrors], path: str | Path, *, title: str
                          if k is not None and k.t_s.shape[0]])
             unit, scale = st.display_unit(q, big)
             drawn.scales[col] = (unit, scale, log)
+            if log:
+                logs.append(f"{q} {ch}")
+            if col not in chosen:
+                ax.set_visible(False)
+                continue
             for i, s in enumerate(live):
                 _draw_stack(ax, s, i, col, log, scale, t0, tdiv, with_overlay, st, drawn)
             if log:
                 ax.set_yscale("log")
                 _ticks(ax, True, ticker)
-                logs.append(f"{q} {ch}")
-            else:
-                ax.axhline(0.0, color="0.7", lw=0.6, zorder=0)
+            else:  # the zero line (axhline would autoscale the panel once more)
+                ax.plot((0.0, 1.0), (0.0, 0.0), transform=ax.get_yaxis_transform(),
+                        color="0.7", lw=0.6, zorder=0)
             label = st.quantity_label(q, ch)
             ax.set_ylabel(f"|{label}| [{unit}], log" if log else f"{label} [{unit}]",
                           fontsize=8)
             if qi == 2:
                 ax.set_xlabel(f"time since {t0:g} s [{tname}]" if t0 else f"time [{tname}]",
                               fontsize=8)
-    handles, labels = [], []
-    for ax in axes.flat:
-        for h, lab in zip(*ax.get_legend_handles_labels(), strict=True):
-            if lab not in labels:
-                handles.append(h)
-                labels.append(lab)
-    fig.legend(handles, labels, loc="lower center", ncol=min(6, max(1, len(labels))),
-               fontsize=8, frameon=False, bbox_to_anchor=(0.5, 0.028))
     axes_note = ("y linear" if not logs else
                  f"log |error| where the peaks differ more than {LOG_RATIO:g} x ("
                  + ", ".join(logs) + "), linear elsewhere")
     drawn.note = f"{_rows_note(live)}; {axes_note}"
-    fig.text(0.5, 0.005, drawn.note, ha="center", va="bottom", fontsize=7, color="0.35")
-    fig.suptitle(title + (f"\n{subtitle}" if subtitle else ""), fontsize=10)
-    if not subtitle:
-        fig.subplots_adjust(top=0.94)
-    _write(st, fig, path, title, drawn.note)
+    lines = _wrapped(title, subtitle)
+    if decorations:
+        handles, labels = [], []
+        for ax in axes.flat:
+            for h, lab in zip(*ax.get_legend_handles_labels(), strict=True):
+                if lab not in labels:
+                    handles.append(h)
+                    labels.append(lab)
+        fig.legend(handles, labels, loc="lower center", ncol=min(6, max(1, len(labels))),
+                   fontsize=8, frameon=False, bbox_to_anchor=(0.5, 0.028))
+        fig.text(0.5, 0.005, drawn.note, ha="center", va="bottom", fontsize=7, color="0.35")
+        fig.suptitle("\n".join(lines), fontsize=10)
+    fig.subplots_adjust(top=0.97 - 0.03 * len(lines))
+    if to_buffer:
+        fig.canvas.draw()
+        drawn.rgba = np.array(fig.canvas.buffer_rgba())
+        drawn.lines = {k: _artist_data(a) for k, a in drawn.lines.items()}
+    else:
+        _write(st, drawn, title)
     drawn.seconds = time.perf_counter() - t_start
     return drawn
+
+
+TITLE_CHARS = 150
+"""Title lines longer than this are wrapped."""
+
+
+def _wrapped(title: str, subtitle: str) -> list[str]:
+    import textwrap
+
+    out: list[str] = []
+    for text in (title, subtitle):
+        if text:
+            out += textwrap.wrap(text, TITLE_CHARS, break_on_hyphens=False) or [""]
+    return out
+
+
+def finite(s: StackErrors) -> StackErrors:
+    """The navigation with every non-finite value (a diverged run) drawn as a gap (NaN)."""
+    def clean(k: Kept | None) -> Kept | None:
+        if k is None or np.all(np.isfinite(k.values)):
+            return k
+        return Kept(k.t_s, np.where(np.isfinite(k.values), k.values, np.nan), k.rows, k.step)
+
+    return StackErrors(s.label, clean(s.full) or s.full, clean(s.overlay), s.overlay_kind,
+                       clean(s.sigma))
 
 
 _DARK = {"tab:blue": "navy", "tab:red": "darkred"}
@@ -633,7 +362,9 @@ def _draw_stack(ax: Any, s: StackErrors, i: int, col: int, log: bool, scale: flo
         drawn.lines[(s.label, "sigma", col)] = art
     ts, v = s.full.column(col)
     y = np.abs(v) / scale if log else v / scale
-    full_style = {"lw": 2.4, "alpha": st.FULL_ALPHA} if with_overlay else {"lw": 1.2}
+    # the first navigation a little wider, so that the second on top of it leaves it seen
+    full_style = ({"lw": 2.4, "alpha": st.FULL_ALPHA} if with_overlay
+                  else {"lw": 1.8 if i == 0 else 1.1})
     (ln,) = ax.plot((ts - t0) / tdiv, y, color=color, label=s.label, **full_style)
     drawn.lines[(s.label, "full", col)] = ln
     if s.overlay is not None and s.overlay.t_s.shape[0]:
@@ -650,43 +381,36 @@ def _draw_stack(ax: Any, s: StackErrors, i: int, col: int, log: bool, scale: flo
         drawn.lines[(s.label, "overlay", col)] = ln
 
 
-def _write(st: Any, fig: Any, path: Path, title: str, note: str) -> None:
+def png_metadata(title: str, note: str) -> dict[str, str]:
+    """The PNG text chunks of a run's figure: its title, what was drawn, the writer."""
     import rins_nav
 
-    st.save(fig, path, metadata={"Title": title, "Description": note,
-                                 "Software": f"rins {rins_nav.__version__}"},
-            pil_kwargs={"compress_level": 1})  # zlib's fastest: 3 x faster, 10 % larger
+    return {"Title": title, "Description": note, "Software": f"rins {rins_nav.__version__}"}
+
+
+PNG_OPTIONS = {"compress_level": 1}
+"""zlib's fastest level: three times faster than the default, files 10 % larger."""
+
+
+def _write(st: Any, drawn: Drawn, title: str) -> None:
+    """Write the PNG (title and note in its metadata); the series read off the artists."""
+    st.save(drawn.figure, drawn.path, metadata=png_metadata(title, drawn.note),
+            pil_kwargs=PNG_OPTIONS)
+    drawn.lines = {k: _artist_data(a) for k, a in drawn.lines.items()}
+
+
+def _artist_data(artist: Any) -> tuple[FloatArray, FloatArray]:
+    """``(x, y)`` of a line as it holds them, or of a band's outline."""
+    if hasattr(artist, "get_xdata"):
+        return (np.asarray(artist.get_xdata(), dtype=float),
+                np.asarray(artist.get_ydata(), dtype=float))
+    paths = artist.get_paths()
+    v = paths[0].vertices if paths else np.empty((0, 2))
+    return np.asarray(v[:, 0], dtype=float), np.asarray(v[:, 1], dtype=float)
 
 
 # ---------------------------------------------------------------------------------------------
 # solution.png
-
-
-@dataclass(frozen=True, eq=False)
-class Solution:
-    """A navigation solution over time (the columns of a ``solution.csv``).
-
-    Attributes
-    ----------
-    t_s : ndarray, shape (n,)
-        Stamps [s].
-    lat_rad, lon_rad, h_m : ndarray, shape (n,)
-        Geodetic position [rad, rad, m].
-    v_ned_mps : ndarray, shape (n, 3)
-        Velocity, NED [m/s].
-    rpy_rad : ndarray, shape (n, 3)
-        Roll, pitch, yaw of ``C_nb`` [rad].
-    sigma : ndarray, shape (n, 9), or None
-        The filter's 1-sigma of psi N/E/D [rad], dv N/E/D [m/s], dr N/E/D [m].
-    """
-
-    t_s: FloatArray
-    lat_rad: FloatArray
-    lon_rad: FloatArray
-    h_m: FloatArray
-    v_ned_mps: FloatArray
-    rpy_rad: FloatArray
-    sigma: FloatArray | None = None
 
 
 def local_east_north(lat_rad: FloatArray, lon_rad: FloatArray,
@@ -737,7 +461,7 @@ def solution_figure(sol: Solution, path: str | Path, *, title: str, subtitle: st
         ``h``), ``("track", "en", 0)``, and as :func:`errors_figure` for the errors.
     """
     t_start = time.perf_counter()
-    st = _style()
+    st = style()
     from matplotlib import ticker
     from matplotlib.figure import Figure
 
@@ -829,7 +553,7 @@ def solution_figure(sol: Solution, path: str | Path, *, title: str, subtitle: st
     fig.suptitle(title + (f"\n{subtitle}" if subtitle else ""), fontsize=10)
     fig.subplots_adjust(left=0.06, right=0.99, top=0.9 if subtitle else 0.93, bottom=0.08,
                         hspace=0.18, wspace=0.28)
-    _write(st, fig, path, title, drawn.note)
+    _write(st, drawn, title)
     drawn.seconds = time.perf_counter() - t_start
     return drawn
 

@@ -53,6 +53,18 @@ def save(fig: Any, path: Path, **kwargs: Any) -> None:
     plt.close(fig)
 
 
+def save_rgba(rgba: Any, path: Path, dpi: float, **kwargs: Any) -> None:
+    """Write a rendered figure (an RGBA array, shape (h, w, 4)) as a PNG (its folder created).
+
+    ``kwargs`` go to ``matplotlib.image.imsave`` (e.g. ``metadata``, ``pil_kwargs``): the
+    writer ``Figure.savefig`` uses for a PNG.
+    """
+    import matplotlib.image
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    matplotlib.image.imsave(path, rgba, format="png", dpi=dpi, **kwargs)
+
+
 def display_unit(quantity: str, largest_si: float) -> tuple[str, float]:
     """A unit in which ``largest_si`` reads between about 0.5 and 500.
 

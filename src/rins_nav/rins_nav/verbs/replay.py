@@ -8,10 +8,14 @@ from __future__ import annotations
 
 import argparse
 import sys
+import time
+from pathlib import Path
 
 from rins_nav import interrupt
 from rins_nav.bag.reader import open_bag
 from rins_nav.live.replay import replay_live
+from rins_nav.report import run_plots, run_rows
+from rins_nav.report.plotter import Plotter
 from rins_nav.verbs import paths
 from rins_sim.errors import ConfigError
 
@@ -28,6 +32,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="offline: override a navigation parameter of the stored "
                              "scenario, e.g. nav.output_rate_hz=50.0 or "
                              "nav.earth_model=wgs84_no_rotation (repeatable)")
+    parser.add_argument("--no-plot", action="store_true",
+                        help="offline: do not draw errors.png")
     parser.add_argument("--params", type=paths.path_arg, metavar="FILE",
                         help="scenario file to use instead of the one stored in the bag")
     parser.add_argument("--ns", action="append", default=None, metavar="NAMESPACE",
@@ -45,6 +51,37 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="live: longest wait for them (default 60 s)")
 
 
+def _offline(args: argparse.Namespace, plotter: Plotter | None) -> int:
+    """``rins replay --offline``: every stack re-navigated, then ``errors.png`` of them all."""
+    from rins_nav.bag.renav import renavigate_bag
+
+    t_start = time.perf_counter()
+    if args.params is not None:
+        paths.input_file(args.params, "--params")
+    paths.output_dir(args.out, "--out")
+    results = renavigate_bag(args.bag, args.out, overrides=args.overrides, params=args.params,
+                             stacks=args.ns)
+    if plotter is not None and results:
+        stacks = [run_rows.result_stack(r, stack_label(ns, r.mode)) for ns, r in results.items()]
+        first = next(iter(results.values()))
+        source = f"{args.bag} " + ", ".join(ns or "/" for ns in results) + "".join(
+            f" --set {o}" for o in args.overrides)
+        drawn = plotter.errors(stacks, Path(args.out) / run_plots.ERRORS_FIGURE,
+                               title=run_plots.errors_title("rins replay --offline", source),
+                               subtitle=run_plots.describe(first.scenario))
+        print(f"rins replay: {run_plots.cost_line(drawn, time.perf_counter() - t_start)}",
+              file=sys.stderr)
+    return 0
+
+
+def stack_label(namespace: str, mode: str) -> str:
+    """A stack's name in the figure: ``CINS`` for /cins, the mode for the root, else its name."""
+    name = namespace.strip("/")
+    if not name:
+        return mode.upper()
+    return name.upper() if name in ("cins", "rins") else name
+
+
 def run(args: argparse.Namespace) -> int:
     """Run ``rins replay``; return the exit status.
 
@@ -57,14 +94,15 @@ def run(args: argparse.Namespace) -> int:
         if args.out is None:
             raise ConfigError("--offline needs --out DIR (where summary.json and errors.csv "
                               "go)")
-        from rins_nav.bag.renav import renavigate_bag
-
-        if args.params is not None:
-            paths.input_file(args.params, "--params")
-        paths.output_dir(args.out, "--out")
-        renavigate_bag(args.bag, args.out, overrides=args.overrides, params=args.params,
-                       stacks=args.ns)
-        return 0
+        # the figure's helper forks first: it imports matplotlib while this process reads
+        plotter = None if args.no_plot else Plotter()
+        try:
+            return _offline(args, plotter)
+        finally:
+            if plotter is not None:
+                plotter.close()
+    if args.no_plot:
+        raise ConfigError("--no-plot is for --offline; a live replay draws nothing")
     if args.out is not None:
         raise ConfigError("--out is for --offline; a live replay publishes, the navigation "
                           "node writes the results")

@@ -44,6 +44,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--log-dir", default=None, metavar="DIR", type=paths.path_arg,
                         help="where the children's output goes (default log/run/<stamp>)")
     parser.add_argument("--quiet", action="store_true", help="no live status line")
+    parser.add_argument("--no-plot", action="store_true",
+                        help="do not write errors.png (nor the errors_<mode>.csv it is drawn "
+                             "from)")
     parser.add_argument("--domain-id", type=int, default=None, metavar="N",
                         help=f"ROS domain of the run (0..{ros_env.DOMAIN_MAX}); default "
                              f"${DOMAIN_ENV} if set, else a free one in "
@@ -88,7 +91,7 @@ def run(args: argparse.Namespace) -> int:
             paths.output_dir(args.log_dir, "--log-dir")
         runner = Pipeline(params, overrides, scenario, stacks, rate=None if args.wall_clock
                           else rate, record=args.record, log_dir=args.log_dir,
-                          quiet=args.quiet, domain=domain)
+                          quiet=args.quiet, domain=domain, plot=not args.no_plot)
         if args.log_dir is None:
             paths.output_dir(runner.log_dir, "the log directory (--log-dir)")
         scenario_args.warn(scenario, "rins run")

@@ -12,6 +12,10 @@ summary) is computed for a paper case or with ``--open-loop``
 (:func:`rins_nav.core.offline.wants_open_loop`); elsewhere the summary has ``null`` there.
 ``--compare-cins`` also runs the scenario's CINS counterpart (the IMU fixed to the body,
 ``nav.mode: cins``) through the same navigator into ``DIR/cins/``, drawn on the same axes.
+
+The figure's helper process (:class:`rins_nav.report.plotter.Plotter`) forks as the verb
+starts, before the modules that load numba are imported (in the functions below): it imports
+matplotlib on the core this process's start-up leaves idle.
 """
 
 from __future__ import annotations
@@ -20,28 +24,19 @@ import argparse
 import time
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from rins_nav.campaign.plan import CINS_OVERRIDES
-from rins_nav.core.offline import (
-    ERRORS_FILE,
-    FILTER_FILE,
-    ErrorsCsv,
-    FilterCsv,
-    OfflineResult,
-    check_offline,
-    closed_form_rows,
-    output_indices,
-    run_offline,
-    wants_open_loop,
-)
-from rins_nav.report import run_plots
+from rins_nav.report import run_plots, run_rows
+from rins_nav.report.plotter import Plotter
 from rins_nav.verbs import paths, scenario_args
 from rins_nav.verbs.progress import Progress
 from rins_sim.errors import ConfigError
 from rins_sim.world.scenario import Scenario, load_scenario
+
+if TYPE_CHECKING:
+    from rins_nav.core.offline import OfflineResult
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -75,6 +70,9 @@ def cins_counterpart(scenario: Scenario) -> Scenario:
     ConfigError
         When the scenario is a CINS already.
     """
+    from rins_nav.campaign.plan import CINS_OVERRIDES
+    from rins_nav.core.offline import check_offline
+
     if scenario.nav.mode == "cins":
         raise ConfigError("--compare-cins: the scenario is a CINS already (nav.mode: cins); "
                           "it compares a RINS with its CINS counterpart")
@@ -99,8 +97,17 @@ def _tee(*fns: Callable[[Any], None] | None) -> Callable[[Any], None] | None:
 
 
 def simulate(scenario: Scenario, out: Path, args: argparse.Namespace, overrides: list[str],
-             rows: run_plots.RunRows | None) -> tuple[OfflineResult, list[Path]]:
+             rows: run_rows.RunRows | None) -> tuple[OfflineResult, list[Path]]:
     """One scenario through :func:`run_offline` into ``out``; the files written."""
+    from rins_nav.core.offline import (
+        ERRORS_FILE,
+        FILTER_FILE,
+        ErrorsCsv,
+        FilterCsv,
+        run_offline,
+        wants_open_loop,
+    )
+
     # rows go to errors.csv as they are computed: memory does not grow with the duration
     csv = ErrorsCsv(out / ERRORS_FILE)
     fcsv = (FilterCsv(out / FILTER_FILE, scenario.nav.filter_states)
@@ -135,6 +142,18 @@ def run(args: argparse.Namespace) -> int:
         For an invalid scenario, override, duration or output directory.
     """
     t_start = time.perf_counter()
+    # the figure's helper forks first: it imports matplotlib while this process imports numba
+    plotter = None if args.no_plot else Plotter()
+    try:
+        return _run(args, plotter, t_start)
+    finally:
+        if plotter is not None:
+            plotter.close()
+
+
+def _run(args: argparse.Namespace, plotter: Plotter | None, t_start: float) -> int:
+    from rins_nav.core.offline import check_offline, closed_form_rows, output_indices
+
     labelled = scenario_args.labelled_overrides(args)
     overrides = [item for item, _ in labelled]
     scenario = load_scenario(args.params, labelled)
@@ -142,14 +161,12 @@ def run(args: argparse.Namespace) -> int:
     cins = cins_counterpart(scenario) if args.compare_cins else None
     out = paths.output_dir(args.out, "--out")
     scenario_args.warn(scenario, "rins sim")
-    # matplotlib is imported and the figure's panels built while the run goes
-    pre = None if args.no_plot else run_plots.preload()
     runs = [(scenario, out, scenario.nav.mode.upper())]
     if cins is not None:
         runs.append((cins, paths.output_dir(out / "cins", "--out"), "CINS"))
     stacks = []
     for sc, where, label in runs:
-        rows = None if args.no_plot else run_plots.RunRows(len(output_indices(sc)) + 1)
+        rows = None if plotter is None else run_rows.RunRows(len(output_indices(sc)) + 1)
         result, written = simulate(sc, where, args, overrides, rows)
         fe = result.final
         print(f"rins sim: {label.lower() if where != out else result.mode}, "
@@ -159,16 +176,13 @@ def run(args: argparse.Namespace) -> int:
         print("wrote " + ", ".join(map(str, written[:-1])) + f" and {written[-1]}")
         if rows is not None:
             stacks.append(rows.stack(label, lambda t, sc=sc: closed_form_rows(sc, t)))
-    if stacks:
+    if plotter is not None and stacks:
         t_run = time.perf_counter() - t_start
         source = " ".join(map(str, args.params)) + "".join(f" --set {o}" for o in overrides)
-        drawn = run_plots.errors_figure(
+        drawn = plotter.errors(
             stacks[::-1], out / run_plots.ERRORS_FIGURE,
             title=run_plots.errors_title("rins sim", source),
             subtitle=run_plots.describe(scenario)
-            + (" (CINS: the IMU fixed to the body)" if cins is not None else ""),
-            preloaded=pre)
-        print(f"wrote {drawn.path} in {drawn.seconds:.2f} s, {drawn.waited_s:.2f} s of it "
-              f"waiting for matplotlib ({100 * drawn.seconds / t_run:.0f} % of the run's "
-              f"{t_run:.2f} s; {drawn.note})")
+            + (" (CINS: the IMU fixed to the body)" if cins is not None else ""))
+        print(run_plots.cost_line(drawn, t_run))
     return 0

@@ -103,3 +103,17 @@ def test_offline_replay_equals_the_live_run(recorded, tmp_path):
                                 for m in live])
                 assert np.array_equal(rec[:len(result.k)], getattr(result.errors, attr)), ns
                 assert np.array_equal(rec[-1], getattr(result.final, attr)[-1]), ns
+
+
+def test_recorded_run_draws_errors_png_beside_the_bag(recorded):
+    """rins run --record DIR: errors.png of the rows it received goes beside the bag (named
+    in its final lines), its CSVs into the log folder; the bag's nav/error holds those rows."""
+    path, out = recorded
+    png = path / "errors.png"
+    assert f"wrote {png} in " in out and png.stat().st_size > 20_000
+    log = path.parent / "log"
+    with reader.open_bag(path) as bag:
+        for ns in ("cins", "rins"):
+            got = np.loadtxt(log / f"errors_{ns}.csv", delimiter=",", skiprows=1)
+            times, _ = bag.raw(f"/{ns}/nav/error")
+            assert got.shape == (len(times), 10)

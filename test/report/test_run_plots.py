@@ -206,11 +206,11 @@ def test_solution_figure_track_and_filter_sigma(tmp_path):
     x, y = d.lines[("track", "en", 0)]
     unit, scale, _ = d.scales[-1]
     assert unit == "km"
-    # the local east-north from the module equals the circle the positions came from
-    np.testing.assert_allclose(x * scale, east[np.union1d(np.arange(0, 3000, 2), [2999])],
-                               atol=1.0)
-    np.testing.assert_allclose(y * scale, north[np.union1d(np.arange(0, 3000, 2), [2999])],
-                               atol=1.0)
+    # the local east-north from the module equals the circle the positions came from (every
+    # ceil(n / MAX_POINTS)-th position drawn, and the last)
+    sel = np.union1d(np.arange(0, 3000, -(-3000 // run_rows.MAX_POINTS)), [2999])
+    np.testing.assert_allclose(x * scale, east[sel], atol=1.0)
+    np.testing.assert_allclose(y * scale, north[sel], atol=1.0)
     assert ("sigma", "position", 0) in d.lines and "log" in d.note
 
 

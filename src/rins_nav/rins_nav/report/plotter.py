@@ -65,9 +65,9 @@ def _die_with_parent() -> None:
         pass
 
 
-PART_B = (3, 4, 5, 6, 7, 8)
-"""The panels of ``errors.png`` the second helper draws (velocity, position); the first
-draws the attitude panels, the title, the legend and the note, and writes the PNG."""
+PART_B = (4, 5, 6, 7, 8)
+"""The panels of ``errors.png`` the second helper draws (velocity E and D, position); the
+first draws the four others, the title, the legend and the note, and writes the PNG."""
 
 
 def _draw(kind: str, args: tuple[Any, ...], kwargs: dict[str, Any],
@@ -140,10 +140,10 @@ def _errors_in_two(args: tuple[Any, ...], kwargs: dict[str, Any], skeleton: Any,
     _ok, rgba_b, lines_b = reply
     # each part is white where the other draws (the panels do not overlap): the darker of
     # the two pixels is the drawn one
-    rgba = np.minimum(d.rgba, rgba_b)
+    rgb = np.minimum(d.rgba[..., :3], rgba_b[..., :3])
     d.lines.update(lines_b)
     st = run_plots.style()
-    st.save_rgba(rgba, d.path, dpi=d.figure.dpi,
+    st.save_rgba(rgb, d.path, dpi=d.figure.dpi,
                  metadata=run_plots.png_metadata(kwargs.get("title", ""), d.note),
                  pil_kwargs=run_plots.PNG_OPTIONS)
     d.rgba = None

@@ -199,6 +199,12 @@ def errors_skeleton() -> tuple[Any, Any]:
         _ticks(ax, False, ticker)
         ax.grid(True, alpha=0.3)
         ax.set_ylabel("0123456789 -.,()[]/", fontsize=8)
+        # the labels at fixed places (not moved past the tick labels at each draw), and the
+        # ticks of any limits made now
+        ax.yaxis.set_label_coords(-0.15, 0.5)
+        ax.xaxis.set_label_coords(0.5, -0.13)
+        ax.xaxis.get_major_ticks(10)
+        ax.yaxis.get_major_ticks(10)
     fig.subplots_adjust(left=0.06, right=0.99, top=0.91, bottom=0.115, hspace=0.12,
                         wspace=0.3)
     fig.canvas.draw()

@@ -24,8 +24,9 @@ from rins_nav.core.nav_errors import NavErrors
 
 FloatArray = NDArray[np.float64]
 
-MAX_POINTS = 2000
-"""Rows drawn per series at most; a longer series is drawn as min/max per bin."""
+MAX_POINTS = 1000
+"""Rows drawn per series at most; a longer series is drawn as min/max per bin (500 bins
+over a panel about 340 pixels wide: more than one per pixel)."""
 
 
 @dataclass(frozen=True, eq=False)

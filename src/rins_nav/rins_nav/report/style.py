@@ -54,7 +54,9 @@ def save(fig: Any, path: Path, **kwargs: Any) -> None:
 
 
 def save_rgba(rgba: Any, path: Path, dpi: float, **kwargs: Any) -> None:
-    """Write a rendered figure (an RGBA array, shape (h, w, 4)) as a PNG (its folder created).
+    """Write a rendered figure (an RGB(A) array, shape (h, w, 3 or 4)) as a PNG.
+
+    Its folder is created.
 
     ``kwargs`` go to ``matplotlib.image.imsave`` (e.g. ``metadata``, ``pil_kwargs``): the
     writer ``Figure.savefig`` uses for a PNG.

@@ -340,3 +340,54 @@ def test_inline_plotter_draws_in_this_process(tmp_path):
     assert d.figure is not None
     open_png(d.path)
     assert plotter_mod.PART_B  # the split the forked helpers use
+
+
+def test_replay_of_a_foreign_bag_draws_solution_png_with_the_reference_errors(
+        tmp_path, capsys, captured, monkeypatch):
+    """A bag rins did not write (a driver's IMU in FLU and a 20 Hz Odometry reference),
+    navigated with the hardware parameters: solution.png, its track the solution.csv
+    positions on the local east-north map, its error panels the errors.csv rows."""
+    import math
+
+    from rins_sim.world.scenario import load_scenario
+    from rins_testing import foreign_bag as fb
+    from rins_testing.hil_peer import streams
+
+    got = []
+    orig = Plotter.solution
+    monkeypatch.setattr(Plotter, "solution",
+                        lambda self, *a, **kw: got.append(orig(self, *a, **kw)) or got[-1])
+    hw = fb.hardware_params(tmp_path)
+    s = streams(load_scenario(hw))
+    store = fb.typestore()
+    t_ref = s.imu_ns[::5]
+    tr = s.world.truth((t_ref - s.imu_ns[0]) * 1e-9 + (s.imu_ns[0] * 1e-9 - fb.EPOCH))
+    odom = fb.odometry_messages(store, t_ref, tr.C_nb, tr.v_n, tr.lat_rad, tr.lon_rad, tr.h_m,
+                                (math.radians(fb.LAT), math.radians(fb.LON), 0.0))
+    imu = fb.Topic("/imu/data", "sensor_msgs/msg/Imu",
+                   fb.imu_messages(fb.typestore_with_rins_msgs(), s.imu_ns, s.omega_is_s,
+                                   s.f_s, axes="flu", frame_id="imu_link"))
+    fb.write_bag(tmp_path / "ref", [imu, fb.Topic("/ins/odom", "nav_msgs/msg/Odometry", odom)])
+    out = tmp_path / "o"
+    assert cli.main(["replay", str(tmp_path / "ref"), "--offline", "--params", str(hw),
+                     "--set", "nav.imu_axes=flu", "--reference", "/ins/odom", "--out",
+                     str(out)]) == 0
+    assert f"wrote {out / 'solution.png'}" in capsys.readouterr().err
+    assert not captured and not (out / "errors.png").exists()
+    open_png(out / "solution.png")
+    (d,) = got
+    sol = read_csv(out / "solution.csv")  # t_s, lat_deg, lon_deg, h_m, ...
+    x, y = d.lines[("track", "en", 0)]
+    unit, scale, _ = d.scales[-1]
+    lat, lon = np.radians(sol[:, 1]), np.radians(sol[:, 2])
+    rm, rn = (float(v) for v in earth.radii(lat[0]))
+    north, east = (lat - lat[0]) * rm, (lon - lon[0]) * rn * np.cos(lat[0])
+    sel = np.union1d(np.arange(0, len(sol), -(-len(sol) // run_rows.MAX_POINTS)),
+                     [len(sol) - 1])
+    tol = 0.05 + 1e-4 * float(np.max(np.hypot(east, north)))  # flat earth over the track
+    np.testing.assert_allclose(x * scale, east[sel], atol=tol)
+    np.testing.assert_allclose(y * scale, north[sel], atol=tol)
+    rows = read_csv(out / "errors.csv")
+    for col in (0, 4, 7):
+        t, v = figure_points(d, "reference", col)
+        assert_rows_of_csv(t, v, rows, col)

@@ -139,6 +139,11 @@ def color_of(label: str, i: int) -> str:
     return ("tab:green", "tab:purple", "tab:brown", "tab:olive")[i % 4]
 
 
+def time_label(t0: float, unit: str) -> str:
+    """The x label of a time axis starting at ``t0`` [s]."""
+    return f"time since {t0:g} s [{unit}]" if t0 else f"time [{unit}]"
+
+
 def time_axis(t0: float, t1: float) -> tuple[float, str]:
     """Unit of a time axis spanning ``t1 - t0`` seconds: (seconds per unit, name)."""
     span = t1 - t0
@@ -295,8 +300,7 @@ def errors_figure(stacks: Sequence[StackErrors], path: str | Path, *, title: str
             ax.set_ylabel(f"|{label}| [{unit}], log" if log else f"{label} [{unit}]",
                           fontsize=8)
             if qi == 2:
-                ax.set_xlabel(f"time since {t0:g} s [{tname}]" if t0 else f"time [{tname}]",
-                              fontsize=8)
+                ax.set_xlabel(time_label(t0, tname), fontsize=8)
     axes_note = ("y linear" if not logs else
                  f"log |error| where the peaks differ more than {LOG_RATIO:g} x ("
                  + ", ".join(logs) + "), linear elsewhere")
@@ -525,7 +529,7 @@ def solution_figure(sol: Solution, path: str | Path, *, title: str, subtitle: st
         ax.grid(True, alpha=0.3)
         _ticks(ax, False, ticker)
         if r == 2:
-            ax.set_xlabel(f"time since {t0:g} s [{tname}]", fontsize=8)
+            ax.set_xlabel(time_label(t0, tname), fontsize=8)
     notes = [f"{n} rows" + (f", drawn as min and max of every {k.step}" if k.decimated
                             else ", all drawn")]
     if errors is not None:
@@ -543,8 +547,9 @@ def solution_figure(sol: Solution, path: str | Path, *, title: str, subtitle: st
             for j, c in enumerate(cols_q):
                 ts, v = sk.column(c)
                 pos = v > 0.0
+                name = ("roll", "pitch", "yaw")[j] if q == "attitude" else CHANNELS[j]
                 (ln,) = ax.plot((ts[pos] - t0) / tdiv, v[pos] / scale, color=colors[j],
-                                lw=1.0, label=CHANNELS[j])
+                                lw=1.0, label=name)
                 drawn.lines[("sigma", q, j)] = ln
             ax.set_yscale("log")
             ax.set_ylabel(f"filter 1-sigma {q} [{unit}], log", fontsize=8)
@@ -552,12 +557,13 @@ def solution_figure(sol: Solution, path: str | Path, *, title: str, subtitle: st
             ax.grid(True, alpha=0.3)
             _ticks(ax, True, ticker)
             if qi == 2:
-                ax.set_xlabel(f"time since {t0:g} s [{tname}]", fontsize=8)
+                ax.set_xlabel(time_label(t0, tname), fontsize=8)
         notes.append("filter 1-sigma on log axes")
     drawn.note = "; ".join(notes)
     fig.text(0.5, 0.005, drawn.note, ha="center", va="bottom", fontsize=7, color="0.35")
-    fig.suptitle(title + (f"\n{subtitle}" if subtitle else ""), fontsize=10)
-    fig.subplots_adjust(left=0.06, right=0.99, top=0.9 if subtitle else 0.93, bottom=0.08,
+    lines = _wrapped(title, subtitle)
+    fig.suptitle("\n".join(lines), fontsize=10)
+    fig.subplots_adjust(left=0.06, right=0.99, top=0.96 - 0.03 * len(lines), bottom=0.08,
                         hspace=0.18, wspace=0.28)
     _write(st, drawn, title)
     drawn.seconds = time.perf_counter() - t_start
@@ -594,4 +600,4 @@ def _error_column(fig: Any, gs: Any, s: StackErrors, st: Any, ticker: Any, drawn
         ax.grid(True, alpha=0.3)
         _ticks(ax, False, ticker)
         if qi == 2:
-            ax.set_xlabel(f"time since {t0:g} s [{tname}]", fontsize=8)
+            ax.set_xlabel(time_label(t0, tname), fontsize=8)

@@ -176,6 +176,43 @@ def keep_errors(e: NavErrors, points: int = MAX_POINTS) -> Kept:
     return k.kept()
 
 
+def keep_rows(t_s: FloatArray, values: FloatArray, points: int = MAX_POINTS) -> Kept:
+    """The drawn rows of any columns held in memory, shape (n,) and (n, c)."""
+    v = np.asarray(values, dtype=float)
+    k = RowKeeper(int(v.shape[0]), v.shape[1], points)
+    k.add(t_s, v)
+    return k.kept()
+
+
+def read_solution_csv(path: str | Path) -> Solution:
+    """A recording's ``solution.csv`` (:mod:`rins_nav.bag.recording`) as a :class:`Solution`.
+
+    Degrees become radians; the filter's sigmas (when written) are put in the order of
+    :attr:`Solution.sigma`.
+
+    Raises
+    ------
+    ValueError
+        If the header is not that of ``solution.csv``.
+    """
+    from rins_nav.bag.recording import SIGMA_COLUMNS, SOLUTION_COLUMNS
+
+    p = Path(path)
+    with p.open(encoding="utf-8") as f:
+        header = tuple(f.readline().strip().split(","))
+        sig = header == SOLUTION_COLUMNS + SIGMA_COLUMNS
+        if header != SOLUTION_COLUMNS and not sig:
+            raise ValueError(f"{p}: header {','.join(header)!r}, expected "
+                             f"{','.join(SOLUTION_COLUMNS)!r} (and the sigmas)")
+        d = np.loadtxt(f, delimiter=",", ndmin=2).reshape(-1, len(header))
+    sigma = None
+    if sig:  # (n, e, d [m], vn, ve, vd [m/s], roll, pitch, yaw [deg]) -> attitude first
+        s = d[:, 10:19]
+        sigma = np.concatenate([np.deg2rad(s[:, 6:9]), s[:, 3:6], s[:, 0:3]], axis=1)
+    return Solution(d[:, 0], np.deg2rad(d[:, 1]), np.deg2rad(d[:, 2]), d[:, 3], d[:, 4:7],
+                    np.deg2rad(d[:, 7:10]), sigma)
+
+
 def read_errors_csv(path: str | Path) -> NavErrors:
     """``errors.csv`` read back (the header of :data:`rins_nav.core.offline.CSV_HEADER`).
 
@@ -308,7 +345,8 @@ class Solution:
     rpy_rad : ndarray, shape (n, 3)
         Roll, pitch, yaw of ``C_nb`` [rad].
     sigma : ndarray, shape (n, 9), or None
-        The filter's 1-sigma of psi N/E/D [rad], dv N/E/D [m/s], dr N/E/D [m].
+        The filter's 1-sigma of the attitude (roll, pitch, yaw, or the tilt N/E/D) [rad],
+        the velocity N/E/D [m/s] and the position N/E/D [m].
     """
 
     t_s: FloatArray

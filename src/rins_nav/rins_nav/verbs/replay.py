@@ -38,6 +38,25 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="scenario file to use instead of the one stored in the bag")
     parser.add_argument("--ns", action="append", default=None, metavar="NAMESPACE",
                         help="replay only this stack (/, /cins, /rins; repeatable)")
+    rec = parser.add_argument_group(
+        "offline, a recording with the hardware parameters (nav.time_base: stamps; "
+        "docs/hardware.md)")
+    rec.add_argument("--imu-topic", metavar="TOPIC",
+                     help="the sensor_msgs/Imu topic to navigate (default: the bag's only one)")
+    rec.add_argument("--encoder-topic", metavar="TOPIC",
+                     help="the table's EncoderReading or JointState topic (nav.mode rins; "
+                          "default: the only one of nav.encoder_source's type)")
+    rec.add_argument("--fix-topic", metavar="TOPIC",
+                     help="sensor_msgs/NavSatFix fixes for the filter (nav.fix_source topic; "
+                          "default: the only one)")
+    rec.add_argument("--reference", metavar="TOPIC",
+                     help="a reference solution (nav_msgs/Odometry, geometry_msgs/PoseStamped "
+                          "or sensor_msgs/NavSatFix): errors.csv")
+    rec.add_argument("--reference-origin", type=paths.origin_arg, metavar="LAT_DEG,LON_DEG,H_M",
+                     help="origin of an Odometry/PoseStamped reference's local ENU frame "
+                          "(default: nav.initial_latitude_deg, _longitude_deg, _height_m)")
+    rec.add_argument("--bag-out", type=paths.path_arg, metavar="DIR2",
+                     help="also write the input bag plus nav/state, nav/odometry, nav/fix")
     parser.add_argument("--rate", type=float, default=1.0, metavar="R",
                         help="live: speed-up of the recorded timing (default 1.0; 0 = as fast "
                              "as the subscribers take the data)")
@@ -52,25 +71,65 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _offline(args: argparse.Namespace, plotter: Plotter | None) -> int:
-    """``rins replay --offline``: every stack re-navigated, then ``errors.png`` of them all."""
-    from rins_nav.bag.renav import renavigate_bag
+    """``rins replay --offline``: the bag navigated, then its picture.
+
+    ``errors.png`` of every stack of a bag of rins runs; ``solution.png`` of a recording
+    navigated with the hardware parameters (its ``solution.csv``, and ``errors.csv``
+    against a reference when one was given).
+    """
+    from rins_nav.bag.renav import RecordingOptions, renavigate_bag
 
     t_start = time.perf_counter()
     if args.params is not None:
         paths.input_file(args.params, "--params")
     paths.output_dir(args.out, "--out")
+    bag_out = None
+    if args.bag_out is not None:
+        paths.new_dir(args.bag_out, "--bag-out")
+
+        def bag_out(bag, scenario):  # noqa: ANN001, ANN202
+            from rins_nav.live.bag_out import SolutionBag
+
+            return SolutionBag(args.bag_out, bag, scenario)
+    opts = RecordingOptions(imu=args.imu_topic, encoder=args.encoder_topic,
+                            fix=args.fix_topic, reference=args.reference,
+                            reference_origin=args.reference_origin, bag_out=bag_out)
     results = renavigate_bag(args.bag, args.out, overrides=args.overrides, params=args.params,
-                             stacks=args.ns)
-    if plotter is not None and results:
+                             stacks=args.ns, recording=opts)
+    if plotter is None or not results:
+        return 0
+    out = Path(args.out)
+    sets = "".join(f" --set {o}" for o in args.overrides)
+    from rins_nav.bag.recording import SOLUTION_FILE, RecordingResult
+    from rins_nav.core.offline import ERRORS_FILE
+
+    if set(results) == {""} and isinstance(results[""], RecordingResult):
+        sol = run_rows.read_solution_csv(out / SOLUTION_FILE)
+        errors = None
+        if args.reference is not None and (out / ERRORS_FILE).is_file():
+            sigma = None if sol.sigma is None else run_rows.keep_rows(sol.t_s, sol.sigma)
+            errors = run_rows.StackErrors(
+                "reference", run_rows.keep_errors(run_rows.read_errors_csv(out / ERRORS_FILE)),
+                sigma=sigma)
+        drawn = plotter.solution(
+            sol, out / run_plots.SOLUTION_FIGURE,
+            title=f"rins replay --offline: {args.bag}{sets}: the navigation solution",
+            subtitle=(f"{args.imu_topic or 'the IMU'} navigated with {args.params}"
+                      + (f", errors against {args.reference}" if errors is not None else "")),
+            errors=errors)
+    else:
         stacks = [run_rows.result_stack(r, stack_label(ns, r.mode)) for ns, r in results.items()]
-        first = next(iter(results.values()))
-        source = f"{args.bag} " + ", ".join(ns or "/" for ns in results) + "".join(
-            f" --set {o}" for o in args.overrides)
-        drawn = plotter.errors(stacks, Path(args.out) / run_plots.ERRORS_FIGURE,
+        main = next((r for r in results.values() if r.mode == "rins"),
+                    next(iter(results.values())))
+        sub = run_plots.describe(main.scenario)
+        if len(results) > 1 and any(r.mode == "cins" for r in results.values()):
+            sub += " (CINS: the IMU fixed to the body)"
+        source = f"{args.bag} " + ", ".join(ns or "/" for ns in results) + sets
+        drawn = plotter.errors(stacks, out / run_plots.ERRORS_FIGURE,
                                title=run_plots.errors_title("rins replay --offline", source),
-                               subtitle=run_plots.describe(first.scenario))
-        print(f"rins replay: {run_plots.cost_line(drawn, time.perf_counter() - t_start)}",
-              file=sys.stderr)
+                               subtitle=sub)
+    print(f"rins replay: {run_plots.cost_line(drawn, time.perf_counter() - t_start)}",
+          file=sys.stderr)
     return 0
 
 
@@ -103,6 +162,10 @@ def run(args: argparse.Namespace) -> int:
                 plotter.close()
     if args.no_plot:
         raise ConfigError("--no-plot is for --offline; a live replay draws nothing")
+    for name in ("imu_topic", "encoder_topic", "fix_topic", "reference", "reference_origin",
+                 "bag_out"):
+        if getattr(args, name) is not None:
+            raise ConfigError(f"--{name.replace('_', '-')} is for --offline")
     if args.out is not None:
         raise ConfigError("--out is for --offline; a live replay publishes, the navigation "
                           "node writes the results")

@@ -391,3 +391,28 @@ def test_replay_of_a_foreign_bag_draws_solution_png_with_the_reference_errors(
     for col in (0, 4, 7):
         t, v = figure_points(d, "reference", col)
         assert_rows_of_csv(t, v, rows, col)
+
+
+def test_rins_sim_with_the_filter_draws_its_sigma_band_and_no_free_inertial_view(
+        tmp_path, captured):
+    """nav.filter ekf with fixes: the 1-sigma band of each panel is filter.csv's sigma of
+    that channel; the closed form (free-inertial) is not overlaid on the corrected run."""
+    out = tmp_path / "ekf"
+    assert cli.main(["sim", "--params", str(PAPER / "gyro_bias_rins.yaml"), "--duration",
+                     "20", "--set", "nav.filter=ekf", "--set", "nav.fix_rate_hz=1.0",
+                     "--out", str(out), "--no-progress"]) == 0
+    open_png(out / "errors.png")
+    (d, _), = captured
+    lines = (out / "filter.csv").read_text().splitlines()
+    names = lines[0].split(",")
+    f = np.array([[float(x) for x in ln.split(",")] for ln in lines[1:]])
+    sig = [names.index(f"sigma_{q}_{a}_{u}") for q, u in (("psi", "rad"), ("dv", "mps"),
+                                                           ("dr", "m")) for a in "ned"]
+    for col in range(9):
+        assert ("RINS", "overlay", col) not in d.lines
+        x, y = d.lines[("RINS", "sigma", col)]  # the band's outline: -sigma then +sigma
+        unit, scale, log = d.scales[col]
+        t = x * d.t_unit_s + d.t_origin_s
+        upper = y > 0.0
+        i = np.searchsorted(f[:, 0], t[upper] - 1e-9)
+        np.testing.assert_allclose(y[upper] * scale, f[i, sig[col]], rtol=1e-9)

@@ -273,10 +273,13 @@ class RunRows:
         """The navigation to draw; ``closed_form(t_s) -> NavErrors | None`` overlays it.
 
         The closed form is evaluated at the drawn stamps; without one, the open-loop view
-        is overlaid when the run computed it.
+        is overlaid when the run computed it. Neither with a filter (:attr:`sigma` rows):
+        both are free-inertial views, which the filter's corrections leave behind.
         """
         full = self.full.kept()
         overlay, kind = None, ""
+        if self.sigma.rows:
+            return StackErrors(label, full, None, "", self.sigma.kept())
         if closed_form is not None and full.t_s.shape[0]:
             cf = closed_form(full.t_s.reshape(-1))
             if cf is not None:
@@ -300,7 +303,7 @@ def result_stack(result: Any, label: str, points: int = MAX_POINTS) -> StackErro
         d = np.diagonal(result.filter_cov, axis1=-2, axis2=-1)[:, :9]
         rows.sigma.add(result.t_s, np.sqrt(np.maximum(d, 0.0)))
     st = rows.stack(label)
-    if overlay is not None:
+    if overlay is not None and st.sigma is None:  # free-inertial views: not with a filter
         st = StackErrors(label, st.full, keep_errors(overlay, points), kind, st.sigma)
     return st
 

@@ -15,7 +15,6 @@ from __future__ import annotations
 import argparse
 import importlib
 import shutil
-import threading
 import time
 from pathlib import Path
 from typing import Any
@@ -25,6 +24,7 @@ import numpy as np
 from rins_nav import interrupt
 from rins_nav.campaign import engine, store
 from rins_nav.campaign.plan import CampaignPlan, make_plan
+from rins_nav.report.plotter import import_in_background
 from rins_nav.verbs import scenario_args
 from rins_nav.verbs.progress import Progress
 from rins_sim.errors import ConfigError
@@ -62,22 +62,6 @@ PAGES_MODULE = "rins_nav.campaign.pages"
 """The figures and pages (matplotlib: about 1.4 s to import), imported while the runs go."""
 
 
-def _import_in_background(module: str) -> None:
-    """Start importing ``module`` in a daemon thread.
-
-    A later import of it waits for the thread's to finish (Python's import lock) or, if
-    that one failed, raises the error itself.
-    """
-
-    def _load() -> None:
-        try:
-            importlib.import_module(module)
-        except Exception:  # noqa: S110 - the main thread's import reports it
-            pass
-
-    threading.Thread(target=_load, name=f"import {module}", daemon=True).start()
-
-
 def _compute(args: argparse.Namespace, plan: CampaignPlan, base: Scenario, path: Path,
              started: engine.EngineStart | None) -> tuple[dict[str, Any], list[int]]:
     """Create the store (unless resuming) and compute the missing runs.
@@ -102,7 +86,7 @@ def _compute(args: argparse.Namespace, plan: CampaignPlan, base: Scenario, path:
             store.create(path, plan, scenario_to_yaml(base, "base scenario of the campaign"))
             created = True
         todo = np.nonzero(~store.done_runs(path))[0].tolist()
-        _import_in_background(PAGES_MODULE)
+        import_in_background(PAGES_MODULE)
         result = engine.execute(plan, path, todo, workers=args.workers,
                                 scheduler=args.scheduler, progress=progress, started=started)
         interrupt.check()

@@ -52,9 +52,10 @@ go, as they come, to ``errors_<mode>.csv`` in the log folder (the columns of ``r
 ``errors.csv``, :class:`ReceivedRows`), and at the end into ``errors.png``
 (:func:`rins_nav.report.run_plots.errors_figure`, CINS and RINS on the same axes), written
 into the ``--record`` directory beside the bag, else into the log folder, and named in the
-final lines; ``plot=False`` (``--no-plot``) writes neither. The figure is drawn in this
+final lines (after Ctrl-C too, with the rows that came; not after SIGTERM, which asks for
+a prompt end); ``plot=False`` (``--no-plot``) writes neither. The figure is drawn in this
 process (it holds DDS threads, which must not be forked), matplotlib imported by a
-background thread while the run goes.
+background thread once every navigator publishes.
 """
 
 from __future__ import annotations
@@ -519,9 +520,6 @@ class Pipeline:
         for s in previous:
             signal.signal(s, on_signal)
         if self.plot:
-            from rins_nav.report.plotter import Plotter
-
-            self._plotter = Plotter(fork=False)  # before rclpy's threads: nothing is forked
             self._open_received()
         context = rclpy.Context()
         rclpy.init(context=context, domain_id=self.domain.domain_id,
@@ -570,19 +568,22 @@ class Pipeline:
         return (Path(self.record) if self.record is not None else self.log_dir) / ERRORS_FIGURE
 
     def _open_received(self) -> None:
-        from rins_nav.core.offline import output_indices
+        from rins_nav.report.run_rows import expected_rows
 
         self.log_dir.mkdir(parents=True, exist_ok=True)
         for st in self.state.values():
-            sc = self.stacks[st.mode]
             st.received = ReceivedRows(self.log_dir / f"errors_{st.mode}.csv",
-                                       len(output_indices(sc)) + 1)
+                                       expected_rows(self.stacks[st.mode]))
 
     def _draw(self) -> None:
-        """Close the CSVs of the received rows and draw them (the final lines name both)."""
-        if self._plotter is None:
+        """Close the CSVs of the received rows and draw them (the final lines name both).
+
+        Not after SIGTERM (a prompt end is asked for; the CSVs hold the rows).
+        """
+        if not self.plot:
             return
         from rins_nav.report import run_plots
+        from rins_nav.report.plotter import Plotter
 
         got = [(st.mode, st.received) for st in self.state.values() if st.received is not None]
         for _, rec in got:
@@ -590,10 +591,13 @@ class Pipeline:
         csvs = ", ".join(f"{rec.csv.path.name} ({rec.count} rows)" for _, rec in got)
         with_rows = [(mode, rec) for mode, rec in got if rec.count]
         try:
-            if not with_rows:
-                print(f"rins run: no error row received: no {run_plots.ERRORS_FIGURE} "
-                      f"({csvs} in {self.log_dir})", file=sys.stderr)
+            if not with_rows or self.stop_signal == signal.SIGTERM:
+                why = "stopped by SIGTERM" if with_rows else "no error row received"
+                print(f"rins run: {why}: no {run_plots.ERRORS_FIGURE} ({csvs} in "
+                      f"{self.log_dir})", file=sys.stderr)
                 return
+            if self._plotter is None:
+                self._plotter = Plotter(fork=False)
             source = str(self.params) + "".join(f" --set {o}" for o in self.overrides)
             sub = run_plots.describe(self.stacks[with_rows[-1][0]])
             if len(with_rows) > 1:
@@ -607,7 +611,8 @@ class Pipeline:
                   f"{type(exc).__name__}: {exc}", file=sys.stderr)
             return
         finally:
-            self._plotter.close()
+            if self._plotter is not None:
+                self._plotter.close()
         run_s = time.monotonic() - self.t_start
         print(f"rins run: {run_plots.cost_line(drawn, run_s)}; drawn from {csvs} in "
               f"{self.log_dir}", file=sys.stderr)
@@ -676,6 +681,13 @@ class Pipeline:
                     self.start_clock()
                 elif time.monotonic() > deadline:
                     raise StartTimeout(self._startup_report())
+            if self.plot and self._plotter is None and all(
+                    st.last_error is not None for st in self.state.values()):
+                # matplotlib is imported in the background once the nodes run, not while
+                # they start (in this process: its DDS threads must not be forked)
+                from rins_nav.report.plotter import Plotter
+
+                self._plotter = Plotter(fork=False)
             if all(st.final_error is not None for st in self.state.values()):
                 if self.recorder is not None:
                     self._wait_delivered(executor)

@@ -184,6 +184,24 @@ def keep_rows(t_s: FloatArray, values: FloatArray, points: int = MAX_POINTS) -> 
     return k.kept()
 
 
+def _numbers(f: Any, columns: int) -> FloatArray:
+    """The rows after a CSV's header, shape (n, columns) (n = 0 for none).
+
+    Raises
+    ------
+    ValueError
+        For a row of another width.
+    """
+    text = f.read()
+    if not text.strip():
+        return np.empty((0, columns))
+    d = np.loadtxt(text.splitlines(), delimiter=",", ndmin=2)
+    if d.shape[1] != columns:
+        raise ValueError(f"{getattr(f, 'name', 'CSV')}: {d.shape[1]} columns, expected "
+                         f"{columns}")
+    return d
+
+
 def read_solution_csv(path: str | Path) -> Solution:
     """A recording's ``solution.csv`` (:mod:`rins_nav.bag.recording`) as a :class:`Solution`.
 
@@ -204,7 +222,7 @@ def read_solution_csv(path: str | Path) -> Solution:
         if header != SOLUTION_COLUMNS and not sig:
             raise ValueError(f"{p}: header {','.join(header)!r}, expected "
                              f"{','.join(SOLUTION_COLUMNS)!r} (and the sigmas)")
-        d = np.loadtxt(f, delimiter=",", ndmin=2).reshape(-1, len(header))
+        d = _numbers(f, len(header))
     sigma = None
     if sig:  # (n, e, d [m], vn, ve, vd [m/s], roll, pitch, yaw [deg]) -> attitude first
         s = d[:, 10:19]
@@ -228,11 +246,18 @@ def read_errors_csv(path: str | Path) -> NavErrors:
         header = f.readline().strip()
         if header != CSV_HEADER:
             raise ValueError(f"{p}: header {header!r}, expected {CSV_HEADER!r}")
-        data = np.loadtxt(f, delimiter=",", ndmin=2)
-    if data.shape[0] and data.shape[1] != 10:
-        raise ValueError(f"{p}: {data.shape[1]} columns, expected 10")
-    data = data.reshape(-1, 10)
+        data = _numbers(f, 10)
     return NavErrors(data[:, 0], data[:, 1:4], data[:, 4:7], data[:, 7:10])
+
+
+def expected_rows(scenario: Any) -> int:
+    """About how many output rows a scenario makes (``duration x output rate + 2``).
+
+    What a :class:`RowKeeper` is sized with, without building the rows' indices (a run of a
+    million seconds would build ten million of them).
+    """
+    return int(math.floor(float(scenario.world.duration_s)
+                          * float(scenario.nav.output_rate_hz))) + 2
 
 
 class RunRows:

@@ -105,6 +105,10 @@ def _offline(args: argparse.Namespace, plotter: Plotter | None) -> int:
 
     if set(results) == {""} and isinstance(results[""], RecordingResult):
         sol = run_rows.read_solution_csv(out / SOLUTION_FILE)
+        if not sol.t_s.shape[0]:
+            print(f"rins replay: no solution row: no {run_plots.SOLUTION_FIGURE}",
+                  file=sys.stderr)
+            return 0
         errors = None
         if args.reference is not None and (out / ERRORS_FILE).is_file():
             sigma = None if sol.sigma is None else run_rows.keep_rows(sol.t_s, sol.sigma)

@@ -152,7 +152,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _run(args: argparse.Namespace, plotter: Plotter | None, t_start: float) -> int:
-    from rins_nav.core.offline import check_offline, closed_form_rows, output_indices
+    from rins_nav.core.offline import check_offline, closed_form_rows
 
     labelled = scenario_args.labelled_overrides(args)
     overrides = [item for item, _ in labelled]
@@ -166,7 +166,7 @@ def _run(args: argparse.Namespace, plotter: Plotter | None, t_start: float) -> i
         runs.append((cins, paths.output_dir(out / "cins", "--out"), "CINS"))
     stacks = []
     for sc, where, label in runs:
-        rows = None if plotter is None else run_rows.RunRows(len(output_indices(sc)) + 1)
+        rows = None if plotter is None else run_rows.RunRows(run_rows.expected_rows(sc))
         result, written = simulate(sc, where, args, overrides, rows)
         fe = result.final
         print(f"rins sim: {label.lower() if where != out else result.mode}, "

@@ -79,8 +79,8 @@ def test_a_driver_bag_in_flu_axes_navigates_as_the_same_samples_in_frd(tmp_path,
     assert a == (tmp_path / "o_frd" / "solution.csv").read_text()
     header, sol = read_solution(tmp_path / "o_flu" / "solution.csv")
     assert header == "t_s,lat_deg,lon_deg,h_m,vn_mps,ve_mps,vd_mps,roll_deg,pitch_deg,yaw_deg"
-    assert sorted(p.name for p in (tmp_path / "o_flu").iterdir()) == ["solution.csv",
-                                                                      "summary.json"]
+    assert sorted(p.name for p in (tmp_path / "o_flu").iterdir()) == [
+        "solution.csv", "solution.png", "summary.json"]  # solution.png: its picture
     # rows at t0 + j / 10 Hz (the first sample at or after each), t_s since the first stamp
     assert sol[0, 0] == 0.0 and np.all(np.diff(sol[:, 0]) > 0.05)
     span = (s.imu_ns[-1] - s.imu_ns[0]) * 1e-9

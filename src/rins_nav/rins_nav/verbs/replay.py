@@ -8,10 +8,14 @@ from __future__ import annotations
 
 import argparse
 import sys
+import time
+from pathlib import Path
 
 from rins_nav import interrupt
 from rins_nav.bag.reader import open_bag
 from rins_nav.live.replay import replay_live
+from rins_nav.report import run_plots, run_rows
+from rins_nav.report.plotter import Plotter
 from rins_nav.verbs import paths
 from rins_sim.errors import ConfigError
 
@@ -28,6 +32,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="offline: override a navigation parameter of the stored "
                              "scenario, e.g. nav.output_rate_hz=50.0 or "
                              "nav.earth_model=wgs84_no_rotation (repeatable)")
+    parser.add_argument("--no-plot", action="store_true",
+                        help="offline: do not draw errors.png")
     parser.add_argument("--params", type=paths.path_arg, metavar="FILE",
                         help="scenario file to use instead of the one stored in the bag")
     parser.add_argument("--ns", action="append", default=None, metavar="NAMESPACE",
@@ -64,6 +70,81 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="live: longest wait for them (default 60 s)")
 
 
+def _offline(args: argparse.Namespace, plotter: Plotter | None) -> int:
+    """``rins replay --offline``: the bag navigated, then its picture.
+
+    ``errors.png`` of every stack of a bag of rins runs; ``solution.png`` of a recording
+    navigated with the hardware parameters (its ``solution.csv``, and ``errors.csv``
+    against a reference when one was given).
+    """
+    from rins_nav.bag.renav import RecordingOptions, renavigate_bag
+
+    t_start = time.perf_counter()
+    if args.params is not None:
+        paths.input_file(args.params, "--params")
+    paths.output_dir(args.out, "--out")
+    bag_out = None
+    if args.bag_out is not None:
+        paths.new_dir(args.bag_out, "--bag-out")
+
+        def bag_out(bag, scenario):  # noqa: ANN001, ANN202
+            from rins_nav.live.bag_out import SolutionBag
+
+            return SolutionBag(args.bag_out, bag, scenario)
+    opts = RecordingOptions(imu=args.imu_topic, encoder=args.encoder_topic,
+                            fix=args.fix_topic, reference=args.reference,
+                            reference_origin=args.reference_origin, bag_out=bag_out)
+    results = renavigate_bag(args.bag, args.out, overrides=args.overrides, params=args.params,
+                             stacks=args.ns, recording=opts)
+    if plotter is None or not results:
+        return 0
+    out = Path(args.out)
+    sets = "".join(f" --set {o}" for o in args.overrides)
+    from rins_nav.bag.recording import SOLUTION_FILE, RecordingResult
+    from rins_nav.core.offline import ERRORS_FILE
+
+    if set(results) == {""} and isinstance(results[""], RecordingResult):
+        sol = run_rows.read_solution_csv(out / SOLUTION_FILE)
+        if not sol.t_s.shape[0]:
+            print(f"rins replay: no solution row: no {run_plots.SOLUTION_FIGURE}",
+                  file=sys.stderr)
+            return 0
+        errors = None
+        if args.reference is not None and (out / ERRORS_FILE).is_file():
+            sigma = None if sol.sigma is None else run_rows.keep_rows(sol.t_s, sol.sigma)
+            errors = run_rows.StackErrors(
+                "reference", run_rows.keep_errors(run_rows.read_errors_csv(out / ERRORS_FILE)),
+                sigma=sigma)
+        drawn = plotter.solution(
+            sol, out / run_plots.SOLUTION_FIGURE,
+            title=f"rins replay --offline: {args.bag}{sets}: the navigation solution",
+            subtitle=(f"{args.imu_topic or 'the IMU'} navigated with {args.params}"
+                      + (f", errors against {args.reference}" if errors is not None else "")),
+            errors=errors)
+    else:
+        stacks = [run_rows.result_stack(r, stack_label(ns, r.mode)) for ns, r in results.items()]
+        main = next((r for r in results.values() if r.mode == "rins"),
+                    next(iter(results.values())))
+        sub = run_plots.describe(main.scenario)
+        if len(results) > 1 and any(r.mode == "cins" for r in results.values()):
+            sub += " (CINS: the IMU fixed to the body)"
+        source = f"{args.bag} " + ", ".join(ns or "/" for ns in results) + sets
+        drawn = plotter.errors(stacks, out / run_plots.ERRORS_FIGURE,
+                               title=run_plots.errors_title("rins replay --offline", source),
+                               subtitle=sub)
+    print(f"rins replay: {run_plots.cost_line(drawn, time.perf_counter() - t_start)}",
+          file=sys.stderr)
+    return 0
+
+
+def stack_label(namespace: str, mode: str) -> str:
+    """A stack's name in the figure: ``CINS`` for /cins, the mode for the root, else its name."""
+    name = namespace.strip("/")
+    if not name:
+        return mode.upper()
+    return name.upper() if name in ("cins", "rins") else name
+
+
 def run(args: argparse.Namespace) -> int:
     """Run ``rins replay``; return the exit status.
 
@@ -76,25 +157,15 @@ def run(args: argparse.Namespace) -> int:
         if args.out is None:
             raise ConfigError("--offline needs --out DIR (where summary.json and errors.csv "
                               "go)")
-        from rins_nav.bag.renav import RecordingOptions, renavigate_bag
-
-        if args.params is not None:
-            paths.input_file(args.params, "--params")
-        paths.output_dir(args.out, "--out")
-        bag_out = None
-        if args.bag_out is not None:
-            paths.new_dir(args.bag_out, "--bag-out")
-
-            def bag_out(bag, scenario):  # noqa: ANN001, ANN202
-                from rins_nav.live.bag_out import SolutionBag
-
-                return SolutionBag(args.bag_out, bag, scenario)
-        opts = RecordingOptions(imu=args.imu_topic, encoder=args.encoder_topic,
-                                fix=args.fix_topic, reference=args.reference,
-                                reference_origin=args.reference_origin, bag_out=bag_out)
-        renavigate_bag(args.bag, args.out, overrides=args.overrides, params=args.params,
-                       stacks=args.ns, recording=opts)
-        return 0
+        # the figure's helper forks first: it imports matplotlib while this process reads
+        plotter = None if args.no_plot else Plotter()
+        try:
+            return _offline(args, plotter)
+        finally:
+            if plotter is not None:
+                plotter.close()
+    if args.no_plot:
+        raise ConfigError("--no-plot is for --offline; a live replay draws nothing")
     for name in ("imu_topic", "encoder_topic", "fix_topic", "reference", "reference_origin",
                  "bag_out"):
         if getattr(args, name) is not None:

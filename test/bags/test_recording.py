@@ -428,3 +428,55 @@ def test_offline_equals_the_live_node_fed_the_same_messages(tmp_path, capsys, ta
                 m.height, m.imu_samples)
 
     assert [values(x) for x in got] == [values(raw) for _, raw in state]
+
+
+@pytest.mark.parametrize("axes", ["frd", "flu"])
+def test_the_live_node_warns_on_diagnostics_when_flu_is_read_as_frd(tmp_path, cins, axes,
+                                                                   ros_context, ros_node):
+    """The node on hardware topics fed a REP 103 driver's first seconds: read as FRD (the
+    default), /diagnostics goes to WARN with one line naming nav.imu_axes; read as FLU, it
+    stays quiet."""
+    from diagnostic_msgs.msg import DiagnosticArray
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+    from sensor_msgs.msg import Imu
+
+    from rins_nav.nodes.nav_node import NavNode
+    from rins_sim.ros.node import DIAGNOSTICS_TOPIC
+    from rins_testing import spin_until
+    from rins_testing.live import overlay
+
+    hw, s = cins
+    store = fb.typestore()
+    n = 300  # 3 s at 100 Hz
+    msgs = fb.imu_messages(store, s.imu_ns[:n], s.omega_is_s[:n], s.f_s[:n], axes="flu")
+    raw = [bytes(store.serialize_cdr(m, "sensor_msgs/msg/Imu")) for _, m in msgs]
+    args = overlay(tmp_path, hw, {"nav": {"imu_axes": axes, "input_reliability": "reliable"}})
+    node = NavNode(context=ros_context, cli_args=args)
+    status: list = []
+    ros_node.create_subscription(
+        DiagnosticArray, DIAGNOSTICS_TOPIC,
+        lambda arr: status.extend(x for x in arr.status if x.name == "/nav"), 100)
+    try:
+        pub = ros_node.create_publisher(Imu, "imu/data", QoSProfile(
+            history=HistoryPolicy.KEEP_ALL, depth=1, reliability=ReliabilityPolicy.RELIABLE))
+        ex = SingleThreadedExecutor(context=ros_context)
+        ex.add_node(node)
+        ex.add_node(ros_node)
+        spin_until(ex, lambda: pub.get_subscription_count() == 1, 20.0)
+        for data in raw:
+            pub.publish(data)
+        spin_until(ex, lambda: node.core.counters.integrated == n - 1
+                   and node.core.start_check.done, 30.0,
+                   what=lambda: f"{node.core.counters}")
+        before = len(status)
+        spin_until(ex, lambda: len(status) > before, 10.0, what="a diagnostics message")
+        ex.shutdown()
+    finally:
+        node.destroy_node()
+    last = status[-1]
+    if axes == "frd":
+        assert last.level == b"\x01" and "nav.imu_axes" in last.message, last
+        assert "\n" not in node.core.start_check.note
+    else:
+        assert "nav.imu_axes" not in last.message and node.core.start_check.note == "", last

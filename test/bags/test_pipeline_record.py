@@ -103,3 +103,32 @@ def test_offline_replay_equals_the_live_run(recorded, tmp_path):
                                 for m in live])
                 assert np.array_equal(rec[:len(result.k)], getattr(result.errors, attr)), ns
                 assert np.array_equal(rec[-1], getattr(result.final, attr)[-1]), ns
+
+
+def test_every_message_decodes_with_rosbags_anyreader_and_with_rclpy(recorded):
+    """Users read bags with rosbags: every message of every topic of a recorded bag decodes
+    with ``rosbags.highlevel.AnyReader`` (the bag's own schemas) and with rclpy, and the two
+    agree on the joint states (effort NaN per joint, as ros2_control fills an absent one)."""
+    import importlib
+    import math
+
+    from rosbags.highlevel import AnyReader
+    from rosbags.typesys import Stores, get_typestore
+
+    path, _ = recorded
+    counts: dict[str, int] = {}
+    with AnyReader([path], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as r:
+        for conn, _t, raw in r.messages():
+            by_rosbags = r.deserialize(raw, conn.msgtype)
+            pkg, _, name = conn.msgtype.split("/")
+            cls = getattr(importlib.import_module(f"{pkg}.msg"), name)
+            by_rclpy = deserialize_message(raw, cls)
+            if conn.msgtype == "sensor_msgs/msg/JointState":
+                assert list(by_rosbags.position) == list(by_rclpy.position)
+                assert list(by_rosbags.velocity) == list(by_rclpy.velocity)
+                assert len(by_rclpy.effort) == len(by_rclpy.name) >= 1
+                assert all(math.isnan(e) for e in [*by_rosbags.effort, *by_rclpy.effort])
+            counts[conn.topic] = counts.get(conn.topic, 0) + 1
+    with reader.open_bag(path) as bag:
+        assert counts == {t: i.count for t, i in bag.topics.items()}
+    assert counts["/rins/joint_states"] > 0

@@ -178,7 +178,7 @@ def test_joint_states_drive_the_urdf_to_c_bs(name, ros_context, ros_node, tmp_pa
         assert rc.from_time(m.header.stamp) == rc.from_time(e.header.stamp) == grid.stamp_ns(j)
         assert list(m.position) == [a.angle for a in e.axes]
         assert list(m.velocity) == [a.rate for a in e.axes]
-        assert len(m.effort) == 0
+        assert len(m.effort) == len(m.name) and np.isnan(m.effort).all()  # none measured
         C_flu_s = u.fk("base_link", "imu_link", dict(zip(m.name, m.position, strict=True)))
         C_bs = motion.C_bs(np.array([j / sc.turntable.encoder_rate_hz]))[0]
         np.testing.assert_allclose(C_FRD_FLU @ C_flu_s, C_bs, rtol=0.0, atol=1e-12)

@@ -19,7 +19,11 @@ values are packed into a serialized template).
     ``header.frame_id``: ``nav.fix_frame_id`` (default: the body frame).
 ``sensor_msgs/JointState``
     One joint per table axis (:func:`rins_sim.world.urdf.joint_names`), position = encoder
-    angle [rad], velocity = encoder rate [rad/s], no effort; the encoder reading's stamp.
+    angle [rad], velocity = encoder rate [rad/s], effort NaN per joint (no torque is
+    measured: what ros2_control's joint_state_broadcaster publishes for an absent
+    interface); the encoder reading's stamp. An empty ``effort`` would end the message with
+    a sequence length that rclpy writes without the padding rosbags' reader expects, so
+    ``rosbags.highlevel.AnyReader`` could not read the topic.
 """
 
 from __future__ import annotations
@@ -152,10 +156,11 @@ def joint_state_codec(names: Sequence[str]) -> FixedCdr:
     """:class:`FixedCdr` of the table's ``JointState`` stream.
 
     Values (:func:`joint_state_values`): sec, nanosec, the positions, then the velocities,
-    outer to inner.
+    outer to inner; the efforts are NaN (constant, in the template).
     """
     n = len(names)
-    msg = JointState(name=list(names), position=[0.0] * n, velocity=[0.0] * n)
+    msg = JointState(name=list(names), position=[0.0] * n, velocity=[0.0] * n,
+                     effort=[math.nan] * n)
     fields = [("header.stamp.sec", "i"), ("header.stamp.nanosec", "I")]
     fields += [(f"position[{i}]", "d") for i in range(n)]
     fields += [(f"velocity[{i}]", "d") for i in range(n)]

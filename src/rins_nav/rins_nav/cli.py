@@ -16,7 +16,9 @@ for any :class:`rins_sim.errors.RinsError`, which is printed as
 ``rins <verb>: error: <message>`` without a traceback; 130 on Ctrl-C; 141 (128 + SIGPIPE,
 what a shell reports for ``yes | head``) when the reader of stdout went away
 (``rins bag info --json | head``): the verb stops quietly, stdout is pointed at
-``/dev/null`` so that nothing is reported at exit, and no traceback is printed.
+``/dev/null`` so that nothing is reported at exit, and no traceback is printed; 1 when the
+machine refused a write or a read (an ``OSError``: a full file system, a quota, an I/O
+error), printed on one line naming the file or the verb's output option.
 """
 
 from __future__ import annotations
@@ -234,7 +236,43 @@ def main(
     except BrokenPipeError:
         _silence_stdout()
         return EXIT_BROKEN_PIPE
+    except OSError as exc:  # the machine's, not the input's: a full disk, a quota, I/O
+        print(f"{PROG} {verb.name}: error: {os_error_text(exc, args)}", file=sys.stderr)
+        return EXIT_FAILURE
     return 0 if status is None else int(status)
+
+
+#: Exit status when the machine refused what a verb had to do (a full file system, a quota,
+#: an I/O error): not a usage error (2), the input was fine.
+EXIT_FAILURE = 1
+
+#: Options that name where a verb writes, most specific first: an error without a file
+#: name (a write that found the disk full carries none) names the option's value.
+OUTPUT_OPTIONS = ("out", "record", "log_dir")
+
+
+def os_error_text(exc: OSError, args: argparse.Namespace | None = None) -> str:
+    """One line for an ``OSError``: the file (or the verb's output), the reason, errno's name.
+
+    ``No space left on device [ENOSPC]: writing under --out runs/a (what was written before
+    stays there)``.
+    """
+    import errno
+
+    name = errno.errorcode.get(exc.errno or 0, "")
+    reason = (exc.strerror or str(exc)) + (f" [{name}]" if name else "")
+    if exc.filename is not None:
+        where = f"{exc.filename}"
+        if exc.filename2 is not None:
+            where += f" -> {exc.filename2}"
+        return f"{where}: {reason}"
+    for opt in OUTPUT_OPTIONS:
+        value = getattr(args, opt, None) if args is not None else None
+        if value is not None:
+            flag = "--" + opt.replace("_", "-")
+            return (f"{reason}: writing under {flag} {value} (what was written before "
+                    "stays there)")
+    return reason
 
 
 def one_line(text: str) -> str:

@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 
 from rins_nav.core import allan
-from rins_nav.verbs import scenario_args
+from rins_nav.verbs import paths, scenario_args
 from rins_nav.verbs.progress import Progress
 from rins_sim.errors import ConfigError
 from rins_sim.world.imu_model import (
@@ -230,7 +230,7 @@ def run(args: argparse.Namespace) -> int:
     """
     if (args.bag is None) == (args.params is None):
         raise ConfigError("give either a BAG or --params FILE (not both, not neither)")
-    out = Path(args.out)
+    out = paths.output_dir(args.out, "--out")
     sc = None
     bar = Progress("rins allan", enabled=not args.no_progress, unit="samples")
     if args.params is not None:

@@ -112,6 +112,7 @@ def _export_arguments(parser: argparse.ArgumentParser) -> None:
 
 def _export(args: argparse.Namespace) -> int:
     """Run ``rins bag export``; return the exit status."""
+    paths.output_dir(args.out, "--out")
     written = export(args.bag, args.out, args.format, args.topics)
     for topic, path in written.items():
         print(f"{topic} -> {path}", file=sys.stdout)

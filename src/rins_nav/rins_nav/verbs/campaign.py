@@ -25,7 +25,7 @@ import numpy as np
 from rins_nav import interrupt
 from rins_nav.campaign import engine, store
 from rins_nav.campaign.plan import CampaignPlan, make_plan
-from rins_nav.verbs import scenario_args
+from rins_nav.verbs import paths, scenario_args
 from rins_nav.verbs.progress import Progress
 from rins_sim.errors import ConfigError
 from rins_sim.world.scenario import Scenario, load_scenario, scenario_to_yaml
@@ -133,9 +133,7 @@ def run(args: argparse.Namespace) -> int:
     base = load_scenario(args.params, overrides)
     plan = make_plan(base, args.runs, args.vary, params=tuple(args.params),
                      overrides=tuple(overrides), cins_reference=not args.no_cins)
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise ConfigError(f"--out {out}: exists and is not a directory")
+    out = paths.output_dir(args.out, "--out")  # held: two campaigns cannot share it
     path = out / store.STORE_NAME
     if args.resume:
         if not path.exists():

@@ -6,19 +6,27 @@ the parser instead of meaning the current directory) and checks them at the top 
 file is written and removed in it), :func:`new_dir` (a directory the verb creates, such as a
 bag: it must not exist and its parent must take a new entry) or :func:`input_file`, so that
 a path that cannot work is a one-line :class:`rins_sim.errors.ConfigError` (exit status 2)
-before a simulation, a node or a recorder has started.
+before a simulation, a node or a recorder has started: a name too long for the file system
+(``ENAMETOOLONG``) included.
+
+A directory checked by :func:`output_dir` is also held by the command until it ends (an
+``flock`` on the directory itself, so nothing is left in it): a second command writing into
+the same directory at the same time is refused on one line instead of interleaving its
+files with the first one's (two ``rins sim --out runs/a`` wrote one ``errors.csv``).
 """
 
 from __future__ import annotations
 
 import argparse
+import errno
+import fcntl
 import os
 import tempfile
 from pathlib import Path
 
 from rins_sim.errors import ConfigError
 
-__all__ = ["path_arg", "output_dir", "new_dir", "input_file"]
+__all__ = ["path_arg", "output_dir", "new_dir", "input_file", "hold", "release"]
 
 
 def path_arg(text: str) -> Path:
@@ -40,7 +48,63 @@ def _probe(directory: Path) -> None:
     os.unlink(name)
 
 
-def output_dir(path: str | Path, option: str) -> Path:
+_HELD: dict[str, int] = {}
+"""Directories this process holds (resolved path -> descriptor), until it ends."""
+
+
+def hold(directory: Path, option: str) -> None:
+    """Hold ``directory`` for this process: an ``flock`` that another command's refuses.
+
+    The lock lives on an open descriptor of the directory and ends with the process (or
+    :func:`release`); one process may hold a directory twice (``rins run``'s log folder).
+
+    Raises
+    ------
+    ConfigError
+        If another process holds it.
+    """
+    key = os.path.realpath(directory)
+    if key in _HELD:
+        return
+    fd = os.open(directory, os.O_RDONLY | os.O_DIRECTORY | os.O_CLOEXEC)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        os.close(fd)
+        raise ConfigError(f"{option} {directory}: another rins command is writing there now "
+                          "(a directory takes one command at a time); wait for it to end or "
+                          "choose another directory") from None
+    _HELD[key] = fd
+
+
+def release(directory: Path) -> None:
+    """Let go of a directory held by :func:`hold` (a library caller's, e.g. a test)."""
+    fd = _HELD.pop(os.path.realpath(directory), None)
+    if fd is not None:
+        os.close(fd)
+
+
+def _exists(p: Path, option: str) -> bool:
+    """``p.exists()``, with a name the file system cannot take as a ConfigError."""
+    try:
+        return p.exists() or p.is_symlink()
+    except OSError as exc:  # ENAMETOOLONG, ELOOP ...: Path.exists() raises those
+        raise ConfigError(f"{option} {_short(p)}: cannot use this path: {_reason(exc)}"
+                          + _limits(exc)) from None
+
+
+def _short(p: Path) -> str:
+    text = str(p)
+    return text if len(text) <= 120 else f"{text[:60]}...{text[-40:]} ({len(text)} characters)"
+
+
+def _limits(exc: OSError) -> str:
+    if exc.errno != errno.ENAMETOOLONG:
+        return ""
+    return " (a name is at most 255 bytes, a path at most 4095 here)"
+
+
+def output_dir(path: str | Path, option: str, exclusive: bool = True) -> Path:
     """Create the directory a verb writes its files into and check that it takes a file.
 
     Parameters
@@ -48,6 +112,9 @@ def output_dir(path: str | Path, option: str) -> Path:
     path : str or Path
     option : str
         The option as the user typed it (``--out``), for the message.
+    exclusive : bool
+        Hold the directory for this process (:func:`hold`); False for a folder that others
+        share (the parent of a ready file).
 
     Returns
     -------
@@ -56,19 +123,23 @@ def output_dir(path: str | Path, option: str) -> Path:
     Raises
     ------
     ConfigError
-        For an empty path, a path that is a file, or a directory that cannot be created or
-        written (read-only place, permissions, a file in the way).
+        For an empty path, a path that is a file, a name too long, a directory that cannot
+        be created or written (read-only place, permissions, a file in the way), or one that
+        another rins command is writing into.
     """
     if not str(path).strip():
         raise ConfigError(f"{option}: an empty path is not allowed; give a directory")
     p = Path(path)
-    if p.exists() and not p.is_dir():
+    if _exists(p, option) and not p.is_dir():
         raise ConfigError(f"{option} {p}: exists and is not a directory")
     try:
         p.mkdir(parents=True, exist_ok=True)
         _probe(p)
     except OSError as exc:
-        raise ConfigError(f"{option} {p}: cannot write there: {_reason(exc)}") from None
+        raise ConfigError(f"{option} {_short(p)}: cannot write there: {_reason(exc)}"
+                          + _limits(exc)) from None
+    if exclusive:
+        hold(p, option)
     return p
 
 
@@ -86,7 +157,7 @@ def new_dir(path: str | Path, option: str, what: str = "a bag") -> Path:
     if not str(path).strip():
         raise ConfigError(f"{option}: an empty path is not allowed; give a new directory")
     p = Path(path)
-    if p.exists() or p.is_symlink():
+    if _exists(p, option):
         raise ConfigError(f"{p}: exists already; {what} is never overwritten (choose a new "
                           f"{option} directory)")
     parent = p.parent
@@ -94,8 +165,8 @@ def new_dir(path: str | Path, option: str, what: str = "a bag") -> Path:
         parent.mkdir(parents=True, exist_ok=True)
         _probe(parent)
     except OSError as exc:
-        raise ConfigError(f"{option} {p}: cannot create it in {parent}: {_reason(exc)}"
-                          ) from None
+        raise ConfigError(f"{option} {_short(p)}: cannot create it in {_short(parent)}: "
+                          f"{_reason(exc)}{_limits(exc)}") from None
     return p
 
 
@@ -107,7 +178,7 @@ def input_file(path: str | Path, option: str) -> Path:
     ConfigError
     """
     p = Path(path)
-    if not p.exists():
+    if not _exists(p, option):
         raise ConfigError(f"{option} {p}: no such file")
     if p.is_dir():
         raise ConfigError(f"{option} {p}: is a directory, expected a file")

@@ -59,7 +59,7 @@ def run(args: argparse.Namespace) -> int:
     """
     out = paths.new_dir(args.out if args.out is not None else default_out_dir(), "--out")
     if args.ready_file is not None:
-        paths.output_dir(args.ready_file.parent, "--ready-file")
+        paths.output_dir(args.ready_file.parent, "--ready-file", exclusive=False)
     topics = parse_topics(args.topics)
     scenario_yaml = None
     if args.params is not None or args.overrides:

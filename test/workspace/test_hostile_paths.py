@@ -1,0 +1,117 @@
+"""Output paths that the machine refuses: a full file system, a name too long, a directory
+another command is writing into (issue 25).
+
+The property: one line on stderr naming the file or option and the reason, exit 1 (the
+machine refused a write) or 2 (the path cannot work, refused before any work), never a
+traceback; two commands never interleave their files in one directory.
+"""
+
+from __future__ import annotations
+
+import fcntl
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from rins_testing import REPO_ROOT, child_env
+from rins_testing.faults import small_fs
+
+RINS = [sys.executable, "-m", "rins_nav.cli"]
+
+
+def _rins(*args: str, timeout: float = 300) -> subprocess.CompletedProcess:
+    return subprocess.run([*RINS, *args], capture_output=True, text=True, env=child_env(),
+                          cwd=REPO_ROOT, timeout=timeout)
+
+
+def _one_line_error(proc: subprocess.CompletedProcess, status: int, *needles: str) -> str:
+    err = proc.stderr
+    assert "Traceback" not in err, err
+    assert proc.returncode == status, (proc.returncode, err)
+    lines = [ln for ln in err.splitlines() if ": error: " in ln]
+    assert len(lines) == 1, err
+    for n in needles:
+        assert n in lines[0], (n, lines[0])
+    return lines[0]
+
+
+@pytest.fixture
+def full(tmp_path):
+    """A 64 KiB file system: the outputs of any verb below overflow it."""
+    with small_fs(tmp_path / "full", 64) as mount:
+        yield mount
+
+
+def test_sim_on_a_full_file_system_is_one_line_exit_1(full):
+    proc = _rins("sim", "--params", "config/default.yaml", "--duration", "120", "--set",
+                 "nav.output_rate_hz=50.0", "--out", str(full / "sim"))
+    _one_line_error(proc, 1, "rins sim: error: ", "No space left on device [ENOSPC]")
+
+
+def test_bag_export_on_a_full_file_system_is_one_line_exit_1(full, tmp_path):
+    from rins_testing import bagfuzz
+
+    bag = bagfuzz.make_clean_bag(tmp_path / "bag", duration_s=4.0, chunk_size=1 << 14)
+    proc = _rins("bag", "export", str(bag), "--out", str(full / "tables"))
+    _one_line_error(proc, 1, "rins bag: error: ", "[ENOSPC]")
+
+
+def test_campaign_on_a_full_file_system_is_one_line_exit_1(full):
+    proc = _rins("campaign", "--params", "config/campaign/mems.yaml", "--params",
+                 "config/presets/adis16465_1_population.yaml", "--runs", "3",
+                 "--duration", "20", "--workers", "0", "--no-progress",
+                 "--out", str(full / "camp"))
+    _one_line_error(proc, 1, "rins campaign: error: ", "[ENOSPC]")
+
+
+@pytest.mark.parametrize("verb", [["sim", "--params", "config/default.yaml"],
+                                  ["report", "--quick"],
+                                  ["allan", "--params", "config/default.yaml"]])
+def test_a_name_too_long_is_refused_before_any_work(tmp_path, verb):
+    out = tmp_path / ("x" * 300) / "out"
+    t0 = time.monotonic()
+    proc = _rins(*verb, "--out", str(out), timeout=120)
+    line = _one_line_error(proc, 2, "--out", "File name too long", "255 bytes")
+    assert len(line) < 400, line  # the path shortened, not 300 characters of it
+    assert time.monotonic() - t0 < 60  # refused up front, not after the computation
+
+
+def test_two_commands_never_share_an_output_directory(tmp_path):
+    """The second `rins sim --out X` while the first writes there is refused on one line;
+    the first one's files are its own."""
+    out = tmp_path / "shared"
+    first = subprocess.Popen([*RINS, "sim", "--params", "config/default.yaml", "--duration",
+                              "3600", "--out", str(out)],
+                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                             env=child_env(), cwd=REPO_ROOT)
+    try:
+        deadline = time.monotonic() + 120
+        while True:  # the first holds the directory (its lock is the flock on it)
+            assert first.poll() is None, first.stderr.read()
+            if out.is_dir():
+                fd = os.open(out, os.O_RDONLY | os.O_DIRECTORY)
+                try:
+                    fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                    fcntl.flock(fd, fcntl.LOCK_UN)
+                except BlockingIOError:
+                    break
+                finally:
+                    os.close(fd)
+            assert time.monotonic() < deadline, "the first sim never held its --out"
+            time.sleep(0.05)  # polling a lock: nothing to spin on
+        second = _rins("sim", "--params", "config/default.yaml", "--duration", "10", "--out",
+                       str(out), timeout=120)
+        _one_line_error(second, 2, "--out", "another rins command is writing there")
+    finally:
+        first.send_signal(signal.SIGINT)
+        first.wait(timeout=60)
+    # released at exit: a third one may write there
+    third = _rins("sim", "--params", "config/default.yaml", "--duration", "5", "--out",
+                  str(out), timeout=120)
+    assert third.returncode == 0, third.stderr
+    assert Path(out / "errors.csv").exists()

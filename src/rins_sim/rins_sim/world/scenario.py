@@ -33,6 +33,7 @@ import dataclasses
 import difflib
 import math
 import re
+import reprlib
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -715,13 +716,81 @@ def _yaml_error(exc: Exception, where: str, at_line: bool = True) -> ConfigError
     return ConfigError(f"{where}: not valid YAML: {text}")
 
 
+MAX_YAML_ELEMENTS = 100_000
+"""Most nodes (scalars, lists, mappings) a parameter file or one ``--set`` value may hold
+once its aliases are expanded. PyYAML shares an anchored value between its aliases, so a
+"billion laughs" of a few hundred bytes loads at once, but anything that then walks, copies
+or prints it (a refusal quoting the value) expands it: the verbs hung at 30 MB/s. The
+largest real file (a trajectory's waypoints inline) holds a few thousand."""
+
+
+def _expanded_size(node: yaml.Node, memo: dict[int, int], cap: int) -> int:
+    """Nodes under ``node`` with aliases expanded, at most ``cap + 1``.
+
+    A node shared by aliases is one object of the composed graph, counted each time it is
+    used; each is visited once (``memo``), so a bomb costs its written size.
+    """
+    key = id(node)
+    if key in memo:
+        return memo[key]
+    total = 1
+    if isinstance(node, yaml.SequenceNode):
+        children: list[yaml.Node] = list(node.value)
+    elif isinstance(node, yaml.MappingNode):
+        children = [n for pair in node.value for n in pair]
+    else:
+        children = []
+    for child in children:
+        total += _expanded_size(child, memo, cap)
+        if total > cap:
+            total = cap + 1
+            break
+    memo[key] = total
+    return total
+
+
+def _check_expanded_size(root: yaml.Node, where: str, at_line: bool) -> None:
+    """Refuse a document whose aliases expand beyond :data:`MAX_YAML_ELEMENTS`.
+
+    The message names the deepest key whose value does (``imu.gyro_bias_dph``) and its line.
+    """
+    memo: dict[int, int] = {}
+    if _expanded_size(root, memo, MAX_YAML_ELEMENTS) <= MAX_YAML_ELEMENTS:
+        return
+    node, path = root, []
+    while isinstance(node, yaml.MappingNode):
+        big = [(k, v) for k, v in node.value
+               if _expanded_size(v, memo, MAX_YAML_ELEMENTS) > MAX_YAML_ELEMENTS]
+        if not big:
+            break
+        key, node = big[0]
+        if isinstance(key, yaml.ScalarNode) and key.value != "ros__parameters":
+            part = str(key.value).rsplit("/", 1)[-1]  # /**/imu -> imu, /** -> (shared)
+            if part and part != "**":
+                path.append(part[:60])
+    name = ".".join(path) or "the document"
+    mark = node.start_mark
+    where = where if len(where) <= 100 else where[:80] + "..."
+    at = f"{where}:{mark.line + 1}:{mark.column + 1}" if at_line else where
+    raise ConfigError(f"{at}: {name}: the value expands to more than {MAX_YAML_ELEMENTS:,} "
+                      "elements through YAML aliases (*name); refused before it is expanded "
+                      "(write the value out, or use fewer aliases)")
+
+
 def _yaml_load(text: str, where: str, at_line: bool = True) -> Any:
+    loader = _RclLoader(text)
     try:
-        return yaml.load(text, Loader=_RclLoader)  # noqa: S506 - SafeLoader subclass
+        root = loader.get_single_node()
+        if root is None:
+            return None
+        _check_expanded_size(root, where, at_line)
+        return loader.construct_document(root)
     except yaml.YAMLError as exc:
         raise _yaml_error(exc, where, at_line) from None
     except RecursionError:
         raise ConfigError(f"{where}: not valid YAML: nested too deeply") from None
+    finally:
+        loader.dispose()
 
 
 def _value_lines(text: str) -> dict[tuple[str, str], int]:
@@ -783,15 +852,31 @@ def _unknown_msg(section: str, name: str) -> str:
     return f"unknown parameter {section}.{name}{hint} (known in {section}: {', '.join(names)})"
 
 
+_SHOW = reprlib.Repr()
+_SHOW.maxlist = _SHOW.maxtuple = _SHOW.maxdict = 12
+_SHOW.maxlevel = 3
+_SHOW.maxstring = _SHOW.maxother = 80
+
+
+def _show(v: Any) -> str:
+    """``repr(v)`` bounded for a message.
+
+    At most 12 items a level, 3 levels, 80 characters a string, 200 in all: a refused value
+    of 60,000 items used to print 300 kB.
+    """
+    text = _SHOW.repr(v)
+    return text if len(text) <= 200 else text[:196] + " ..."
+
+
 def _fmt_range(p: ParamSpec) -> str:
     return f"[{p.min}, {p.max}]"
 
 
 def _check_number(p: ParamSpec, v: Any, where: str) -> None:
     if isinstance(v, float) and not math.isfinite(v):
-        raise ConfigError(f"{where}: {v!r} is not finite; NaN and Inf are not allowed")
+        raise ConfigError(f"{where}: {_show(v)} is not finite; NaN and Inf are not allowed")
     if p.min is not None and v < p.min or p.max is not None and v > p.max:
-        raise ConfigError(f"{where}: {v!r} is out of range; allowed {_fmt_range(p)}"
+        raise ConfigError(f"{where}: {_show(v)} is out of range; allowed {_fmt_range(p)}"
                           + (f" {p.unit}" if p.unit else ""))
 
 
@@ -846,30 +931,31 @@ def validate_value(p: ParamSpec, v: Any) -> Any:
     if p.type == "double":
         if not isinstance(v, float):
             raise ConfigError(f"{where}: expected a double ({p.unit or 'no unit'}), got "
-                              f"{_type_name(v)} {v!r}{_float_hint(v)}")
+                              f"{_type_name(v)} {_show(v)}{_float_hint(v)}")
         _check_number(p, v, where)
         return v
     if p.type == "integer":
         if isinstance(v, bool) or not isinstance(v, int):
             hint = f"; write {int(v)}" if isinstance(v, float) and v.is_integer() else ""
-            raise ConfigError(f"{where}: expected an integer, got {_type_name(v)} {v!r}{hint}")
+            raise ConfigError(f"{where}: expected an integer, got {_type_name(v)} "
+                              f"{_show(v)}{hint}")
         if p.choices is not None and v not in p.choices:
             allowed = ", ".join(str(c) for c in p.choices)
-            raise ConfigError(f"{where}: {v!r} is not allowed; allowed: {allowed}")
+            raise ConfigError(f"{where}: {_show(v)} is not allowed; allowed: {allowed}")
         _check_number(p, v, where)
         return v
     if p.type == "bool":
         if not isinstance(v, bool):
-            raise ConfigError(f"{where}: expected true or false, got {_type_name(v)} {v!r}")
+            raise ConfigError(f"{where}: expected true or false, got {_type_name(v)} {_show(v)}")
         return v
     if p.type == "string":
         if not isinstance(v, str):
-            raise ConfigError(f"{where}: expected a string, got {_type_name(v)} {v!r}"
+            raise ConfigError(f"{where}: expected a string, got {_type_name(v)} {_show(v)}"
                               + (f"; allowed: {', '.join(p.choices)}" if p.choices else ""))
         if p.choices is not None and v not in p.choices:
             close = difflib.get_close_matches(v, p.choices, n=1)
             hint = f" (did you mean {close[0]!r}?)" if close else ""
-            raise ConfigError(f"{where}: unknown value {v!r}{hint}; allowed: "
+            raise ConfigError(f"{where}: unknown value {_show(v)}{hint}; allowed: "
                               f"{', '.join(p.choices)}")
         return v
     if p.type == "double_array":
@@ -877,7 +963,7 @@ def validate_value(p: ParamSpec, v: Any) -> Any:
             isinstance(x, float) for x in v
         ):
             raise ConfigError(f"{where}: expected a list of {p.length} doubles "
-                              f"({p.unit}), got {_type_name(v)} {v!r}{_float_hint(v)}")
+                              f"({p.unit}), got {_type_name(v)} {_show(v)}{_float_hint(v)}")
         if p.length is not None and len(v) != p.length:
             raise ConfigError(f"{where}: expected {p.length} elements, got {len(v)}")
         for i, x in enumerate(v):
@@ -1267,7 +1353,7 @@ def default_scenario() -> Scenario:
 def _section_of_key(key: Any, namespace: str | None, where: str) -> str | None:
     """Section of a top-level file key, or None when it targets another namespace."""
     if not isinstance(key, str):
-        raise ConfigError(f"{where}: top-level key {key!r} is not a node name")
+        raise ConfigError(f"{where}: top-level key {_show(key)} is not a node name")
     if key in ("/**", "**"):
         return "shared"
     parts = key.split("/")
@@ -1276,7 +1362,7 @@ def _section_of_key(key: Any, namespace: str | None, where: str) -> str | None:
     if node not in NODE_SECTIONS:
         close = difflib.get_close_matches(node, NODE_SECTIONS, n=1, cutoff=0.4)
         hint = f"; did you mean {close[0]!r}?" if close else ""
-        raise ConfigError(f"{where}: unknown node key {key!r}{hint} (allowed: '/**' for "
+        raise ConfigError(f"{where}: unknown node key {_show(key)}{hint} (allowed: '/**' for "
                           f"shared values and turntable, imu, nav, e.g. '/**/imu')")
     if prefix in ("", "**", "*"):
         return node
@@ -1303,10 +1389,11 @@ def _raw_from_data(data: Any, where: str, namespace: str | None,
     for key, body in data.items():
         section = _section_of_key(key, namespace, where)
         if not isinstance(body, dict) or set(body) != {"ros__parameters"}:
-            raise ConfigError(f"{where}: {key!r} must hold exactly one key, 'ros__parameters'")
+            raise ConfigError(f"{where}: {_show(key)} must hold exactly one key, "
+                              "'ros__parameters'")
         params = body["ros__parameters"] or {}
         if not isinstance(params, dict):
-            raise ConfigError(f"{where}: {key!r}.ros__parameters must be a mapping")
+            raise ConfigError(f"{where}: {_show(key)}.ros__parameters must be a mapping")
         if section is None:
             continue
         for name, value in params.items():

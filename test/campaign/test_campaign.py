@@ -338,3 +338,15 @@ def test_bad_input_is_refused_in_one_line(tmp_path, capsys, extra, names):
     assert len(err.splitlines()) == 1 and err.startswith("rins campaign: error: "), err
     assert names in err
     assert not (tmp_path / "x" / store.STORE_NAME).exists()
+
+
+def test_a_campaign_without_any_imu_error_says_so_like_rins_sim(tmp_path, capsys):
+    """Without the population preset every unit is ideal and every CEP 0: warned, once."""
+    args = ["campaign", "--params", str(REPO / "config/campaign/mems.yaml"), "--runs", "2",
+            "--duration", "1", "--workers", "0", "--no-progress", "--no-cins",
+            "--out", str(tmp_path / "ideal")]
+    assert cli.main(args) == 0
+    err = capsys.readouterr().err
+    assert err.count("rins campaign: warning: every IMU error is zero") == 1, err
+    assert cli.main([*args[:-1], str(tmp_path / "real"), *FILES[2:]]) == 0
+    assert "every IMU error is zero" not in capsys.readouterr().err

@@ -222,6 +222,10 @@ def test_an_ideal_imu_is_warned_about():
     assert not sc.scenario_warnings(load_scenario(DEFAULT))
     one = load_scenario(None, ["imu.accel_vrw_mpsph=0.01"])
     assert not sc.ideal_imu(one)
+    # a rate random walk or a population's spread alone is an error too (issue 25)
+    for item in ("imu.gyro_rrw_dphpsh=0.1", "imu.gyro_bias_sigma_dph=[1.0, 0.0, 0.0]",
+                 "imu.accel_misalignment_sigma_ppm=[0.0, 0.0, 0.0, 0.0, 0.0, 10.0]"):
+        assert not sc.ideal_imu(load_scenario(None, [item])), item
 
 
 def test_check_value_names_the_option():

@@ -131,6 +131,7 @@ def run(args: argparse.Namespace) -> int:
     if args.scheduler is not None:
         engine.check_scheduler(args.scheduler)
     base = load_scenario(args.params, overrides)
+    scenario_args.warn(base, "rins campaign")  # every run alike when no error is set
     plan = make_plan(base, args.runs, args.vary, params=tuple(args.params),
                      overrides=tuple(overrides), cins_reference=not args.no_cins)
     out = paths.output_dir(args.out, "--out")  # held: two campaigns cannot share it

@@ -1604,8 +1604,13 @@ def scenario_from_text(text: str, where: str, overrides: Sequence[Any] = (),
 IMU_ERROR_PARAMS: tuple[str, ...] = (
     "gyro_bias_dph", "accel_bias_mps2", "gyro_scale_factor_ppm", "accel_scale_factor_ppm",
     "gyro_misalignment_ppm", "accel_misalignment_ppm", "gyro_arw_dpsh", "accel_vrw_mpsph",
-    "gyro_bias_instability_dph", "accel_bias_instability_mps2")
-"""The ``imu`` parameters that are sensor errors (an IMU with all of them zero is ideal)."""
+    "gyro_bias_instability_dph", "accel_bias_instability_mps2", "gyro_rrw_dphpsh",
+    "accel_rrw_mps2psh", "gyro_bias_sigma_dph", "accel_bias_sigma_mps2",
+    "gyro_scale_factor_sigma_ppm", "accel_scale_factor_sigma_ppm",
+    "gyro_misalignment_sigma_ppm", "accel_misalignment_sigma_ppm")
+"""The ``imu`` parameters that are sensor errors (an IMU with all of them zero is ideal):
+the nominal errors, the noises, the rate random walks and the population's spreads (a
+campaign's units, and the one unit ``rins sim`` draws from them)."""
 
 
 def ideal_imu(scenario: Scenario) -> bool:

@@ -77,3 +77,37 @@ def test_unknown_parameter_and_impossible_scenario_are_refused():
     # no imu node to read the IMU rate from: said so, after the bounded wait
     assert procs["alone"].returncode == 2
     assert "no parameter service of /imu within 0.5 s" in out["alone"]
+
+
+def test_a_params_file_rcl_cannot_read_is_one_line_exit_2(tmp_path):
+    """Missing, unparsable, not a mapping, an alias bomb, a dangling --params-file: each is
+    one [ERROR] line naming the file (and line), exit 2, no rcl traceback (issue 25)."""
+    from rins_testing.faults import alias_bomb
+
+    files = {
+        "missing": (tmp_path / "absent.yaml", "cannot read it: No such file or directory"),
+        "syntax": (tmp_path / "syntax.yaml", "syntax.yaml:3:1: not valid YAML"),
+        "list": (tmp_path / "list.yaml", "expected a mapping of node names"),
+        "bomb": (tmp_path / "bomb.yaml", "imu.gyro_bias_dph: the value expands"),
+        "binary": (tmp_path / "binary.yaml", "not UTF-8 text"),
+    }
+    files["syntax"][0].write_text("/**:\n  ros__parameters: {duration_s: [1.0\n")
+    files["list"][0].write_text("- 1.0\n- 2.0\n")
+    files["bomb"][0].write_text(f"/**/imu:\n  ros__parameters:\n    gyro_bias_dph: "
+                                f"{alias_bomb(9, 9)}\n")
+    files["binary"][0].write_bytes(b"/**:\n  ros__parameters:\n    x: \xff\xfe\n")
+    exe = str(INSTALL / "rins_nav" / "lib" / "rins_nav" / "nav_node")
+    procs = [(want, subprocess.Popen([exe, "--ros-args", "--params-file", str(path)],
+                                     stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                                     text=True, env=child_env(), cwd=REPO_ROOT))
+             for path, want in files.values()]
+    procs.append(("--params-file: expected a file after it",
+                  subprocess.Popen([exe, "--ros-args", "--params-file"], stdout=subprocess.PIPE,
+                                   stderr=subprocess.STDOUT, text=True, env=child_env(),
+                                   cwd=REPO_ROOT)))
+    for want, proc in procs:
+        out, _ = proc.communicate(timeout=60)
+        assert proc.returncode == 2, (want, proc.returncode, out)
+        assert "Traceback" not in out and "RCLError" not in out, out
+        errors = [ln for ln in out.splitlines() if "[ERROR]" in ln]
+        assert len(errors) == 1 and want in errors[0], (want, out)

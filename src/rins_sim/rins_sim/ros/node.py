@@ -230,12 +230,21 @@ def main(factory: Callable[..., Node], name: str, args: Sequence[str] | None = N
     from rclpy.executors import ExternalShutdownException
     from rclpy.signals import SignalHandlerOptions
 
+    argv = list(sys.argv if args is None else args)
+    try:
+        check_params_files(argv)
+    except ConfigError as exc:
+        print(f"[ERROR] [{name}]: {exc}", file=sys.stderr, flush=True)
+        return EXIT_CONFIG
     stop = install_stop_handlers()
     node = executor = None
     status = EXIT_OK
     try:
-        rclpy.init(args=list(sys.argv if args is None else args),
-                   signal_handler_options=SignalHandlerOptions.NO)
+        try:
+            rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
+        except RuntimeError as exc:  # RCLError: rcl refused the command line
+            raise ConfigError("the ROS arguments were refused: "
+                              + str(exc).split(", at /")[0].replace("\n", " ")) from None
         watch_parent()
         node = factory()
         executor = make_executor()
@@ -265,6 +274,45 @@ def main(factory: Callable[..., Node], name: str, args: Sequence[str] | None = N
         sys.stderr.flush()
         os._exit(status)
     return status
+
+
+def check_params_files(argv: Sequence[str]) -> None:
+    """Refuse each ``--params-file`` of the ROS arguments that rcl could not read.
+
+    rcl would raise its own error from ``rclpy.init`` (a traceback: ``RCLError ... Couldn't
+    parse params file``). Here each file must be readable UTF-8 YAML whose top level is a
+    mapping (node names to ``ros__parameters``), read with the scenario loader (line and
+    column of a syntax error; an alias bomb is refused before it expands). What the
+    parameters mean is checked by the node as before.
+
+    Raises
+    ------
+    ConfigError
+        Naming the option, the file and what is wrong.
+    """
+    from pathlib import Path
+
+    from rins_sim.world.scenario import decode_text, parse_yaml
+
+    in_ros = False
+    for i, arg in enumerate(argv):
+        if arg == "--ros-args":
+            in_ros = True
+        elif arg == "--":
+            in_ros = False
+        elif in_ros and arg == "--params-file":
+            if i + 1 >= len(argv):
+                raise ConfigError("--params-file: expected a file after it")
+            path = Path(argv[i + 1])
+            try:
+                data = path.read_bytes()
+            except OSError as exc:
+                raise ConfigError(f"--params-file {path}: cannot read it: "
+                                  f"{exc.strerror or exc}") from None
+            doc = parse_yaml(decode_text(data, str(path)), str(path))
+            if doc is not None and not isinstance(doc, dict):
+                raise ConfigError(f"--params-file {path}: expected a mapping of node names "
+                                  f"to ros__parameters, got {type(doc).__name__}")
 
 
 PARENT_PID_ENV = "RINS_PARENT_PID"

@@ -793,6 +793,18 @@ def _yaml_load(text: str, where: str, at_line: bool = True) -> Any:
         loader.dispose()
 
 
+def parse_yaml(text: str, where: str) -> Any:
+    """Parse a parameter file's text as rcl types it, its aliases bounded.
+
+    Raises
+    ------
+    ConfigError
+        ``where:line:column: not valid YAML: ...``, or an alias bomb
+        (:data:`MAX_YAML_ELEMENTS`).
+    """
+    return _yaml_load(text, where)
+
+
 def _value_lines(text: str) -> dict[tuple[str, str], int]:
     """Line (1-based) of each ``ros__parameters`` value: ``(top-level key, name) -> line``.
 

@@ -92,6 +92,14 @@ RECORD_STOP_WAIT_S = 120.0
 """Wait for the recorder to drain after SIGINT [s]."""
 ACK_WAIT_S = 15.0
 """Longest wait, at the end of a recorded run, for every message to be acknowledged [s]."""
+STALL_S = 30.0
+"""A stack whose navigation rows have not advanced for this long [s, wall clock] while the
+run is not done (once the clock runs; before its first row :data:`START_TIMEOUT_S`) stops
+the run with an error naming it (a navigator
+stopped by SIGSTOP, or spinning in a loop, made ``rins run`` wait forever). ``--stall-s``."""
+RECENT_ROWS = 4096
+"""Error rows each stack keeps, newest, so that the final table compares the stacks at one
+time when they stopped at different ones."""
 STATUS_PERIOD_TTY_S = 0.25
 STATUS_PERIOD_LOG_S = 5.0
 
@@ -135,6 +143,10 @@ class StackState:
     last_error: Any = None
     final_error: Any = None
     diag: dict[str, dict[str, str]] = field(default_factory=dict)
+    recent: dict[int, Any] = field(default_factory=dict)
+    """The newest error rows by sample index (at most :data:`RECENT_ROWS`)."""
+    advanced_at: float | None = None
+    """When the last new row came [s, time.monotonic]."""
 
 
 # ---------------------------------------------------------------------------------------------
@@ -319,7 +331,8 @@ class Pipeline:
 
     def __init__(self, params: Path, overrides: list[str], scenario: Scenario,
                  stacks: dict[str, Scenario], rate: float | None, record: str | None,
-                 log_dir: str | None, quiet: bool, domain: ros_env.DomainLock) -> None:
+                 log_dir: str | None, quiet: bool, domain: ros_env.DomainLock,
+                 stall_s: float = STALL_S) -> None:
         self.params = params
         self.domain = domain
         self.run_id = f"{os.getpid()}-{time.time_ns()}"
@@ -347,6 +360,8 @@ class Pipeline:
         self._last_foreign_check = 0.0
         self._foreign_seen: float | None = None
         self.foreign: str | None = None
+        self.stall_s = stall_s
+        self._running_since: float | None = None  # the clock started (or the nodes, wall)
 
     # -- processes -----------------------------------------------------------------------
     def _env(self) -> dict[str, str]:
@@ -470,7 +485,7 @@ class Pipeline:
             print(f"rins run: error: {exc.child.name} exited with status "
                   f"{exc.child.proc.returncode}:\n{exc.child.tail()}", file=sys.stderr)
             status = 1
-        except (StartTimeout, ForeignPublisher) as exc:
+        except (StartTimeout, ForeignPublisher, Stalled) as exc:
             self._clear_status()
             print(f"rins run: error: {exc}", file=sys.stderr)
             status = 1
@@ -506,6 +521,11 @@ class Pipeline:
         for st in self.state.values():
             def on_error(msg: Any, st: StackState = st) -> None:
                 st.last_error = msg
+                if msg.imu_samples not in st.recent:
+                    st.advanced_at = time.monotonic()
+                st.recent[msg.imu_samples] = msg
+                if len(st.recent) > RECENT_ROWS:
+                    del st.recent[next(iter(st.recent))]
                 if msg.imu_samples == st.n_imu:
                     st.final_error = msg
 
@@ -559,8 +579,41 @@ class Pipeline:
                 if self.recorder is not None:
                     self._wait_delivered(executor)
                 return 0
+            self._check_stalled()
             self._status()
         return 0
+
+    def _check_stalled(self) -> None:
+        """Raise :class:`Stalled` for a stack whose rows stopped coming (:data:`STALL_S`)."""
+        if self._running_since is None:
+            if self.sim_time and self.clock is None:
+                return
+            self._running_since = time.monotonic()
+        now = time.monotonic()
+        for st in self.state.values():
+            if st.final_error is not None:
+                continue
+            # the first row may take a while after the clock starts on a loaded machine
+            limit = self.stall_s if st.advanced_at is not None else max(self.stall_s,
+                                                                          START_TIMEOUT_S)
+            since = max(self._running_since, st.advanced_at or 0.0)
+            if now - since < limit:
+                continue
+            nav = next((c for c in self.children if c.name == f"{st.mode}/nav"), None)
+            t = (f"its last row at t = {st.last_error.imu_samples * st.dt:.1f} s"
+                 if st.last_error is not None else "no row yet")
+            how = ""
+            if nav is not None:
+                state = _process_state(nav.proc.pid)
+                how = f"; its navigation node (pid {nav.proc.pid}) is " + {
+                    "T": "stopped (SIGSTOP or a debugger): SIGCONT resumes it",
+                    "t": "stopped by a tracer", "D": "waiting on the disk",
+                    "R": "running but publishing nothing",
+                    "S": "asleep, publishing nothing"}.get(state, f"in state {state!r}")
+                if state in ("T", "t"):
+                    os.kill(nav.proc.pid, signal.SIGCONT)  # so that it can stop cleanly
+            raise Stalled(f"the {st.mode.upper()} stack stopped advancing: no navigation row "
+                          f"for {limit:g} s ({t}){how}")
 
     def stack_topics(self) -> dict[str, int]:
         """Topic -> number of publishers the run itself has on it."""
@@ -708,16 +761,44 @@ class Pipeline:
             print(f"{mode:<5} {tag:<5} {t:8.1f}  {vec(e.attitude_error_ned):<36} "
                   f"{vec(e.velocity_error_ned):<36} {vec(e.position_error_ned):<36}")
         if len(rows) == 2:
-            (_, _, _, c), (_, _, _, r) = rows
-
-            def norm(v: Any) -> float:
-                return float(np.linalg.norm([v.x, v.y, v.z]))
-
-            pc, pr = norm(c.position_error_ned), norm(r.position_error_ned)
-            if pr > 0.0:
-                print(f"position error: CINS {pc:.3e} m, RINS {pr:.3e} m "
-                      f"(RINS/CINS = {pr / pc if pc else math.inf:.3g})")
+            self._print_ratio(rows)
         sys.stdout.flush()
+
+    def _print_ratio(self, rows: list[tuple[str, str, float, Any]]) -> None:
+        """RINS/CINS position error at one time.
+
+        The end, else the latest time both stacks reached (a stopped run), else it says that
+        it does not compare them.
+        """
+        def norm(v: Any) -> float:
+            return float(np.linalg.norm([v.x, v.y, v.z]))
+
+        (_, _, tc, c), (_, _, tr, r) = rows
+        at = ""
+        if c.imu_samples != r.imu_samples:
+            cins, rins = (self.state[m] for m in ("cins", "rins"))
+            common = set(cins.recent) & set(rins.recent)
+            if not common:
+                print(f"position error: not compared: the stacks stopped at different times "
+                      f"(CINS {tc:.1f} s, RINS {tr:.1f} s) with no row in common")
+                return
+            k = max(common)
+            c, r = cins.recent[k], rins.recent[k]
+            at = (f" at t = {k * cins.dt:.1f} s, the latest time both reached (CINS stopped "
+                  f"at {tc:.1f} s, RINS at {tr:.1f} s)")
+        pc, pr = norm(c.position_error_ned), norm(r.position_error_ned)
+        if pr > 0.0:
+            print(f"position error{at}: CINS {pc:.3e} m, RINS {pr:.3e} m "
+                  f"(RINS/CINS = {pr / pc if pc else math.inf:.3g})")
+
+
+def _process_state(pid: int) -> str:
+    """The state letter of ``/proc/<pid>/stat`` (R, S, D, T, t, Z), or ``?``."""
+    try:
+        stat = Path(f"/proc/{pid}/stat").read_text()
+    except OSError:
+        return "?"
+    return stat[stat.rindex(")") + 2]
 
 
 def _terminate(children: list[Child], waits: tuple[float, float]) -> None:
@@ -768,3 +849,7 @@ class ForeignPublisher(Exception):
 
 class StartTimeout(Exception):
     """The run did not get going within :data:`START_TIMEOUT_S`."""
+
+
+class Stalled(Exception):
+    """A stack stopped advancing for :data:`STALL_S` (the run's ``stall_s``)."""

@@ -15,6 +15,7 @@ from rins_nav.live.pipeline import (
     DEFAULT_PARAMS,
     DOMAIN_ENV,
     MODES,
+    STALL_S,
     Pipeline,
     claim_run_domain,
     stack_scenario,
@@ -44,6 +45,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--log-dir", default=None, metavar="DIR", type=paths.path_arg,
                         help="where the children's output goes (default log/run/<stamp>)")
     parser.add_argument("--quiet", action="store_true", help="no live status line")
+    parser.add_argument("--stall-s", type=float, default=STALL_S, metavar="S",
+                        help="a stack whose navigation rows stop for this long [s, wall "
+                             f"clock] ends the run with an error naming it (default "
+                             f"{STALL_S:g})")
     parser.add_argument("--domain-id", type=int, default=None, metavar="N",
                         help=f"ROS domain of the run (0..{ros_env.DOMAIN_MAX}); default "
                              f"${DOMAIN_ENV} if set, else a free one in "
@@ -77,6 +82,9 @@ def run(args: argparse.Namespace) -> int:
     if not (math.isfinite(rate) and 0.001 <= rate <= 10000.0):
         raise ConfigError(f"--rate: expected a real-time factor in [0.001, 10000.0], got "
                           f"{args.rate!r}")
+    if not (math.isfinite(args.stall_s) and args.stall_s > 0.0):
+        raise ConfigError(f"--stall-s: expected a positive number of seconds, got "
+                          f"{args.stall_s!r}")
     modes = MODES if args.mode == "both" else (args.mode,)
     scenario = load_scenario(params, labelled)
     stacks = {m: stack_scenario(scenario, m, params, overrides) for m in modes}
@@ -88,7 +96,7 @@ def run(args: argparse.Namespace) -> int:
             paths.output_dir(args.log_dir, "--log-dir")
         runner = Pipeline(params, overrides, scenario, stacks, rate=None if args.wall_clock
                           else rate, record=args.record, log_dir=args.log_dir,
-                          quiet=args.quiet, domain=domain)
+                          quiet=args.quiet, domain=domain, stall_s=args.stall_s)
         if args.log_dir is None:
             paths.output_dir(runner.log_dir, "the log directory (--log-dir)")
         scenario_args.warn(scenario, "rins run")

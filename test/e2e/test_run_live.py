@@ -165,6 +165,31 @@ def test_a_signal_stops_every_process_cleanly(ros_node, spawn, tmp_path, sig):
     assert _descendants_alive(marker) == []
 
 
+@pytest.mark.parametrize("after_s", [1.0, 3.0])
+def test_sigterm_during_start_up_leaves_no_traceback_in_any_log(ros_node, spawn, tmp_path,
+                                                                 after_s):
+    """SIGTERM a second into the run, while the nodes still import: every node's log is
+    free of tracebacks (SIGINT inside an import left a KeyboardInterrupt one in each), the
+    run says it was stopped, and nothing is left running (issue 25)."""
+    proc = _start(spawn, ["--params", str(DEFAULT), "--duration", "600", "--rate", "1",
+                          "--quiet", "--record", str(tmp_path / "bag")], tmp_path)
+    marker = str(tmp_path / "log")
+    deadline = time.monotonic() + 60
+    while len(_descendants_alive(marker)) < 2:  # the recorder and the first nodes started
+        assert proc.poll() is None and time.monotonic() < deadline, proc.stdout.read()
+        time.sleep(0.05)  # polling /proc: nothing to spin on
+    time.sleep(after_s)  # the moment of the signal is the point of the test
+    proc.send_signal(signal.SIGTERM)
+    out = _finish(proc, ros_node, 60.0)
+    assert "stopped by SIGTERM" in out, out
+    logs = sorted((tmp_path / "log").glob("*.log"))
+    assert logs
+    for log in logs:
+        text = log.read_text(errors="replace")
+        assert "Traceback" not in text and "KeyboardInterrupt" not in text, (log.name, text)
+    assert _descendants_alive(marker) == []
+
+
 @pytest.mark.parametrize(("sets", "recording", "expected"), [
     ([], False, 20),  # 200 Hz IMU, rows at 10 Hz: the truth at the rows only
     ([], True, 1),  # a bag keeps the truth at every stamp

@@ -802,22 +802,30 @@ def _process_state(pid: int) -> str:
 
 
 def _terminate(children: list[Child], waits: tuple[float, float]) -> None:
-    """:func:`terminate` of the children's processes."""
-    terminate([c.proc for c in children], waits)
+    """:func:`terminate` of the children's processes, SIGTERM first.
+
+    A child handles SIGTERM as it handles SIGINT once its handlers are installed; before
+    that (still importing, a second into the run) SIGTERM ends it quietly, where SIGINT left
+    a ``KeyboardInterrupt`` traceback from inside an import in every node's log.
+    """
+    terminate([c.proc for c in children], waits, first=signal.SIGTERM)
 
 
-def terminate(procs: list[subprocess.Popen], waits: tuple[float, float]) -> None:
-    """SIGINT, then SIGTERM, then SIGKILL, each after a bounded wait for the exits.
+def terminate(procs: list[subprocess.Popen], waits: tuple[float, float],
+              first: int = signal.SIGINT) -> None:
+    """SIGINT (or ``first``), then SIGTERM, then SIGKILL, each after a bounded wait.
 
     Parameters
     ----------
     procs : list of subprocess.Popen
         Those still running get the signals.
     waits : (float, float)
-        Waits after SIGINT and after SIGTERM [s] (5 s after SIGKILL).
+        Waits after the first signal and after SIGTERM [s] (5 s after SIGKILL).
+    first : int
+        The first signal (SIGINT; the pipeline's own children get SIGTERM).
     """
     live = [p for p in procs if p.poll() is None]
-    for sig, wait in ((signal.SIGINT, waits[0]), (signal.SIGTERM, waits[1]),
+    for sig, wait in ((first, waits[0]), (signal.SIGTERM, waits[1]),
                       (signal.SIGKILL, 5.0)):
         if not live:
             return

@@ -78,3 +78,47 @@ def test_allan_of_a_bag(tmp_path, capsys):
 def test_allan_refuses_both_or_neither(capsys):
     assert cli.main(["allan"]) == 2
     assert "either a BAG or --params" in capsys.readouterr().err
+
+
+def test_a_short_record_reports_what_it_cannot_resolve_and_fits_nothing_it_cannot(
+        tmp_path, capsys):
+    """5 s of a MEMS unit whose Gauss-Markov bias has T = 100 s (issue 25): the fit must not
+    invent a Gauss-Markov term (it found 75 deg/h and 5 ms), nor write 0 and 0: the terms the
+    record cannot show are reported unresolved and left out of allan_imu.yaml."""
+    out = tmp_path / "short"
+    assert cli.main(["allan", "--params", str(REPO / "config/default.yaml"), "--set",
+                     "imu.gyro_bias_instability_dph=2.0", "--set",
+                     "imu.gyro_bias_corr_time_s=100.0", "--duration", "5", "--out", str(out),
+                     "--no-progress"]) == 0
+    rep = json.loads((out / "allan.json").read_text())["axes"]
+    for a in rep["gyro"]:
+        assert a["gm_sigma"]["value"] == 0.0 and "gm" in a["unresolved"], a
+        assert a["gm_resolvable_s"][1] < 100.0
+        assert a["white"]["value"] == pytest.approx(0.15, rel=0.15)
+    text = (out / "allan_imu.yaml").read_text()
+    assert "gyro_bias_instability_dph: not written, unresolved" in text
+    assert "\n    gyro_bias_instability_dph:" not in text
+    assert "\n    gyro_arw_dpsh: " in text
+    assert "unresolved gm:" in capsys.readouterr().out
+
+
+def test_a_record_too_short_to_fit_is_one_line(tmp_path, capsys):
+    assert cli.main(["allan", "--params", str(REPO / "config/default.yaml"), "--duration",
+                     "0.04", "--out", str(tmp_path / "a"), "--no-progress"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "needs at least 100" in err, err
+    assert "--duration 0.04" in err
+
+
+def test_a_model_that_misses_the_curve_is_a_poor_fit():
+    """A curve the model cannot follow (a sinusoidal disturbance: a bump and a dip over
+    decades, as a vehicle's log at rest shows) is marked a poor fit."""
+    dt = 0.01
+    n = 200_000
+    rng = np.random.default_rng(3)
+    t = np.arange(n) * dt
+    x = 1e-4 * rng.standard_normal(n) + 3e-3 * np.sin(2 * np.pi * t / 7.0)
+    fit = allan.fit_noise_terms(allan.overlapping_adev(x, dt))
+    assert fit.poor_fit and fit.fit_ratio > allan.POOR_FIT_RATIO
+    white = allan.fit_noise_terms(allan.overlapping_adev(1e-4 * rng.standard_normal(n), dt))
+    assert not white.poor_fit and white.fit_ratio < 1.3

@@ -192,7 +192,12 @@ def report(res: dict[str, Any], conf: dict[str, Any] | None) -> dict[str, Any]:
     for kind, rows in res.items():
         axes_out = []
         for i, (_c, t) in enumerate(rows):
-            entry: dict[str, Any] = {"axis": AXES[i], "tau_min_s": t.tau_min_s}
+            entry: dict[str, Any] = {
+                "axis": AXES[i], "tau_min_s": t.tau_min_s,
+                "fit": {"ratio": t.fit_ratio, "reduced_chi2": t.reduced_chi2,
+                        "poor": t.poor_fit},
+                "unresolved": dict(t.unresolved),
+                "gm_resolvable_s": list(t.gm_resolvable_s)}
             for term in TERMS:
                 k, unit, _ = UNITS[kind][term]
                 sig = getattr(t, f"{term}_sigma", None)
@@ -205,18 +210,40 @@ def report(res: dict[str, Any], conf: dict[str, Any] | None) -> dict[str, Any]:
     return out
 
 
+#: The fitted terms of :data:`TERMS` that each noise term of the fit decides.
+TERM_GROUPS = {"white": ("white",), "gm": ("gm_sigma", "gm_corr_time_s"), "rrw": ("rrw",)}
+
+
 def imu_yaml(rep: dict[str, Any]) -> str:
-    """The fitted noise as an ``imu`` section (axis means; the model has one per kind)."""
+    """The fitted noise as an ``imu`` section (axis means; the model has one per kind).
+
+    A term that the record does not support on some axis (``unresolved``) is not written:
+    a comment says why, and the scenario keeps its own value (a 5 s record "fitted" a
+    Gauss-Markov bias of 75 deg/h and 5 ms, or 0 and 0, against 2 deg/h and 100 s).
+    A poor fit is said at the top.
+    """
     lines = ["# Noise parameters fitted by rins allan (mean of the three axes): white noise,",
-             "# Gauss-Markov bias (sigma, correlation time), rate random walk.",
-             "/**/imu:", "  ros__parameters:"]
+             "# Gauss-Markov bias (sigma, correlation time), rate random walk."]
     for kind in ("gyro", "accel"):
-        for term in TERMS:
-            name = UNITS[kind][term][2]
-            if name is None:
-                continue
-            v = float(np.mean([a[term]["value"] for a in rep[kind]]))
-            lines.append(f"    {name}: {format_value(float(f'{v:.4g}'))}")
+        poor = [a for a in rep[kind] if a["fit"]["poor"]]
+        if poor:
+            worst = max(a["fit"]["ratio"] for a in poor)
+            lines.append(f"# POOR FIT ({kind} {', '.join(a['axis'] for a in poor)}): the model "
+                         f"misses the measured curve by up to {worst:.2g}x; check allan.png")
+    lines += ["/**/imu:", "  ros__parameters:"]
+    for kind in ("gyro", "accel"):
+        for group, terms in TERM_GROUPS.items():
+            why = [f"{a['axis']}: {a['unresolved'][group]}" for a in rep[kind]
+                   if group in a["unresolved"]]
+            for term in terms:
+                name = UNITS[kind][term][2]
+                if name is None:
+                    continue
+                if why:
+                    lines.append(f"    # {name}: not written, unresolved ({why[0]})")
+                    continue
+                v = float(np.mean([a[term]["value"] for a in rep[kind]]))
+                lines.append(f"    {name}: {format_value(float(f'{v:.4g}'))}")
     return "\n".join(lines) + "\n"
 
 
@@ -248,6 +275,12 @@ def run(args: argparse.Namespace) -> int:
             raise ConfigError("--set and --duration apply to --params only")
         w, f, dt, ns = bag_record(args.bag, args.stack)
         source = f"{args.bag} {ns or '/'}imu/data"
+    if w.shape[0] < allan.MIN_SAMPLES:
+        what = (f"--duration {sc.world.duration_s:g}" if sc is not None else str(args.bag))
+        raise ConfigError(f"{what}: the record has {w.shape[0]} samples "
+                          f"({w.shape[0] * dt:g} s at {1.0 / dt:g} Hz); fitting the noise "
+                          f"terms needs at least {allan.MIN_SAMPLES} "
+                          f"({allan.MIN_SAMPLES * dt:g} s)")
     res = analyse(w, f, dt)
     conf = configured(sc, res) if sc is not None else None
     rep = report(res, conf)
@@ -273,6 +306,12 @@ def run(args: argparse.Namespace) -> int:
                 pm = "" if e["sigma"] is None else f" +/- {e['sigma']:.2g}"
                 cells.append(f"{SHOWN[term]} {e['value']:.3g}{pm} {e['unit']}{conf_txt}")
             print(f"  {kind} {a['axis']}: " + "; ".join(cells))
+            fit = a["fit"]
+            print(f"    fit: the model within {fit['ratio']:.2g}x of the curve"
+                  + (" (POOR FIT: the model does not describe this record)"
+                     if fit["poor"] else ""))
+            for group, why in a["unresolved"].items():
+                print(f"    unresolved {group}: {why}")
     print(f"wrote {out / 'allan.png'}, allan.json, allan_imu.yaml")
     if not all(math.isfinite(a["white"]["value"]) for k in rep for a in rep[k]):
         return 1

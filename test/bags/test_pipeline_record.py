@@ -132,3 +132,17 @@ def test_every_message_decodes_with_rosbags_anyreader_and_with_rclpy(recorded):
     with reader.open_bag(path) as bag:
         assert counts == {t: i.count for t, i in bag.topics.items()}
     assert counts["/rins/joint_states"] > 0
+
+
+def test_bag_info_gives_the_runs_duration_not_the_side_topics(recorded):
+    """/clock and /diagnostics go on while the pipeline stops (a 10 s run showed as 151 s):
+    the duration is the data's; what goes on after it is named with the bag's whole span."""
+    path, _ = recorded
+    with reader.open_bag(path) as bag:
+        d = info.describe(bag)
+    assert d["duration_s"] == pytest.approx(DURATION, abs=0.05), d["duration_s"]
+    assert d["bag_span_s"] >= d["duration_s"]
+    text = info.format_text(d)
+    if d["bag_span_s"] > d["duration_s"] + 0.01:
+        assert set(d["after_the_data"]) <= {"/clock", "/diagnostics"} and d["after_the_data"]
+        assert "recorded after the data's end" in text

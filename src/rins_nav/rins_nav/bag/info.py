@@ -56,11 +56,16 @@ def _scenario_summary(bag: Bag) -> dict[str, Any] | None:
     return out
 
 
+SIDE_TOPICS = ("/clock", "/diagnostics", "/rosout", "/parameter_events")
+"""Topics that carry no run data: the time base and the nodes' health and logs."""
+
+
 def describe(bag: Bag) -> dict[str, Any]:
     """The information ``rins bag info`` shows, as plain JSON types.
 
     A topic's rate is its message count over its own time span (from the MCAP message
-    indexes; the bag's span when the file has none).
+    indexes; the bag's span when the file has none). The duration is the span of the data
+    topics (not :data:`SIDE_TOPICS`); ``bag_span_s`` is the whole bag's.
     """
     span = bag.duration_s
     spans = None
@@ -74,6 +79,16 @@ def describe(bag: Bag) -> dict[str, Any]:
         topics.append({"name": t.name, "type": t.msgtype, "count": t.count,
                        "rate_hz": rate, "first_ns": first, "last_ns": last,
                        "definition_stored": bool(t.definition), "known": t.known})
+    # The run is its data: /clock and /diagnostics go on while a pipeline stops (a 10 s run
+    # showed as 151 s), so they do not set the duration; the bag's whole span is kept too.
+    data = [t for t in topics if t["name"] not in SIDE_TOPICS and t["count"]]
+    side_after = sorted(t["name"] for t in topics if t["name"] in SIDE_TOPICS and data
+                        and t["count"] and t["last_ns"] > max(d["last_ns"] for d in data))
+    start_ns, end_ns = bag.start_ns, bag.end_ns
+    if data and spans is not None:
+        start_ns = min(t["first_ns"] for t in data)
+        end_ns = max(t["last_ns"] for t in data)
+        span = (end_ns - start_ns) * 1e-9
     checks = {name: {"data_crc": c.data_crc, "summary_crc": c.summary_crc,
                      "chunks": c.chunks, "chunks_with_crc": c.chunks_with_crc,
                      "verified": c.complete}
@@ -81,8 +96,10 @@ def describe(bag: Bag) -> dict[str, Any]:
     return {
         "path": str(bag.path), "storage": bag.storage, "integrity": checks, "version": bag.version,
         "files": [p.name for p in bag.files], "size_bytes": _size(bag),
-        "messages": bag.message_count, "start_ns": bag.start_ns, "end_ns": bag.end_ns,
-        "duration_s": span, "topics": topics, "scenario_source": bag.scenario_source,
+        "messages": bag.message_count, "start_ns": start_ns, "end_ns": end_ns,
+        "duration_s": span, "bag_start_ns": bag.start_ns, "bag_end_ns": bag.end_ns,
+        "bag_span_s": bag.duration_s, "after_the_data": side_after,
+        "topics": topics, "scenario_source": bag.scenario_source,
         "scenario": _scenario_summary(bag),
     }
 
@@ -110,6 +127,10 @@ def format_text(info: dict[str, Any]) -> str:
     if info["messages"]:
         lines.append(f"duration:  {info['duration_s']:.3f} s  ({_iso(info['start_ns'])} .. "
                      f"{_iso(info['end_ns'])})")
+        if info["after_the_data"]:
+            lines.append(f"           {', '.join(info['after_the_data'])} recorded after the "
+                         f"data's end: the bag spans {info['bag_span_s']:.3f} s (to "
+                         f"{_iso(info['bag_end_ns'])})")
     lines.append("topics:")
     width = max([len(t["name"]) for t in info["topics"]] + [5])
     twidth = max([len(t["type"]) for t in info["topics"]] + [4])

@@ -139,3 +139,72 @@ def test_a_timed_flush_puts_each_chunk_in_the_file_before_close(tmp_path):
     assert [t for _, t, _ in found.messages] == [0, 1, 2, 3, 4]
     assert found.chunks_kept == 3 and not found.lost  # (0, 1), (2, 3), (4)
     w.close()
+
+
+def _unfinished(clean) -> tuple[bytes, list]:
+    """The clean file cut after its last chunk (a killed writer's, every chunk complete)."""
+    data = (clean / "clean.mcap").read_bytes()
+    chunks = [r for r in integrity.scan(data, integrity.ScanEnd()) if r.opcode == 0x06]
+    assert len(chunks) >= 5
+    return data[:chunks[-1].end], chunks
+
+
+def _recovered(clean, tmp_path, data: bytes):
+    bag = tmp_path / "bad"
+    bag.mkdir()
+    (bag / "bad.mcap").write_bytes(data)
+    shutil.copy(clean / "scenario.yaml", bag / "scenario.yaml")
+    status, stdout, err = bagfuzz.run_cli(["bag", "recover", str(bag)])
+    assert status == 0 and "Traceback" not in err, err
+    return bag, stdout
+
+
+def _messages(path) -> dict[str, list[tuple[int, bytes]]]:
+    with reader.open_bag(path) as bag:
+        out = {}
+        for topic in bag.topics:
+            times, datas = bag.raw(topic)
+            out[topic] = list(zip(times.tolist(), datas, strict=True))
+        return out
+
+
+@pytest.mark.parametrize("damage", ["past the file", "short by 100 bytes"])
+def test_a_damaged_chunk_length_loses_that_chunk_only_and_says_so(clean, tmp_path, damage):
+    """A chunk's length field damaged (issue 25: 14 of 18,378 messages kept, the 13 intact
+    chunks after it dropped unsaid): the walk resumes at the next intact chunk; everything
+    but the damaged chunk is kept, and the report names the damaged bytes."""
+    data, chunks = _unfinished(clean)
+    k = len(chunks) // 2
+    bad = bytearray(data)
+    length = integrity.u64(data, chunks[k].offset + 1)
+    new = (1 << 40) if damage == "past the file" else length - 100
+    bad[chunks[k].offset + 1:chunks[k].offset + 9] = new.to_bytes(8, "little")
+    whole = tmp_path / "whole"
+    whole.mkdir()
+    (whole / "whole.mcap").write_bytes(data)
+    shutil.copy(clean / "scenario.yaml", whole / "scenario.yaml")
+    assert bagfuzz.run_cli(["bag", "recover", str(whole)])[0] == 0
+    bag, stdout = _recovered(clean, tmp_path, bytes(bad))
+    assert "damaged record" in stdout and "the walk resumed at the next intact chunk" in stdout
+    assert f"lost  chunk {k} " in stdout, stdout
+    full, got = _messages(whole), _messages(bag)
+    missing = sum(len(full[t]) - len(got.get(t, [])) for t in full)
+    assert 0 < missing < sum(len(v) for v in full.values()) / 4  # one chunk's worth
+    for topic, msgs in full.items():  # the chunks after the damaged one are all there
+        assert got[topic][-1] == msgs[-1], topic
+        assert set(got[topic]) <= set(msgs)
+
+
+def test_a_chunk_duplicated_in_place_is_kept_once_and_said(clean, tmp_path):
+    data, chunks = _unfinished(clean)
+    k = len(chunks) // 3
+    rec = chunks[k]
+    doubled = data[:rec.end] + data[rec.offset:rec.end] + data[rec.end:]
+    whole = tmp_path / "whole"
+    whole.mkdir()
+    (whole / "whole.mcap").write_bytes(data)
+    shutil.copy(clean / "scenario.yaml", whole / "scenario.yaml")
+    assert bagfuzz.run_cli(["bag", "recover", str(whole)])[0] == 0
+    bag, stdout = _recovered(clean, tmp_path, doubled)
+    assert f"a duplicate of chunk {k} (the same time span, size and CRC)" in stdout, stdout
+    assert _messages(bag) == _messages(whole)  # no message twice, none lost

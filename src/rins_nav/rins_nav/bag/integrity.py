@@ -337,17 +337,22 @@ class ScanEnd:
     records: int = field(default=0)
 
 
-def scan(buf: Buffer, end: ScanEnd) -> Iterator[Record]:
+def scan(buf: Buffer, end: ScanEnd, start: int | None = None) -> Iterator[Record]:
     """Records of an MCAP file from the start, until the footer or the first unreadable one.
 
     ``end`` is filled with where and why the walk stopped. A record whose length runs past
-    the end of the file (the last record of a killed writer) ends the walk.
+    the end of the file (the last record of a killed writer) ends the walk, and so does a
+    record of no MCAP opcode (a damaged length field led the walk into data). ``start``
+    resumes a walk at a record's offset (see :func:`next_chunk`).
     """
     size = len(buf)
-    if bytes(buf[:len(MAGIC)]) != MAGIC:
-        end.offset, end.reason = 0, "no MCAP magic at the start"
-        return
-    p = len(MAGIC)
+    if start is None:
+        if bytes(buf[:len(MAGIC)]) != MAGIC:
+            end.offset, end.reason = 0, "no MCAP magic at the start"
+            return
+        p = len(MAGIC)
+    else:
+        p = start
     while True:
         if p == size:
             end.offset, end.reason = p, "end of file"
@@ -356,6 +361,9 @@ def scan(buf: Buffer, end: ScanEnd) -> Iterator[Record]:
             end.offset, end.reason = p, f"truncated record header ({size - p} bytes)"
             return
         opcode = buf[p]
+        if not 0x01 <= opcode <= 0x0F:
+            end.offset, end.reason = p, f"no MCAP record here (opcode 0x{opcode:02x})"
+            return
         rec_end = p + 9 + u64(buf, p + 1)
         if rec_end > size:
             end.offset = p
@@ -368,3 +376,28 @@ def scan(buf: Buffer, end: ScanEnd) -> Iterator[Record]:
             end.offset, end.reason = p, "footer"
             return
         p = rec_end
+
+
+COMPRESSIONS = ("", "zstd", "lz4")
+"""Chunk compressions of MCAP."""
+
+
+def next_chunk(buf: Buffer, after: int) -> int | None:
+    """Offset of the first well-formed chunk record that starts after ``after``, or None.
+
+    Well-formed: opcode 0x06, a known compression, and the record length, the data length
+    and the header fields agreeing to the byte (:func:`chunk_at`), a start time not after
+    the end time: what a damaged length field, which ends a walk, cannot tell.
+    """
+    size = len(buf)
+    p = after
+    while True:
+        p = buf.find(bytes([OP_CHUNK]), p + 1)
+        if p < 0 or p + 9 > size:
+            return None
+        try:
+            c = chunk_at(buf, p, lambda: "")
+        except BagError:
+            continue
+        if c.compression in COMPRESSIONS and c.start_ns <= c.end_ns:
+            return p

@@ -204,48 +204,91 @@ def scan_file(path: Path) -> Recovered:
         if path.stat().st_size == 0:
             raise BagError(f"{path}: empty file: nothing is recoverable")
         with mmap.mmap(f.fileno(), 0, access=mmap.ACCESS_READ) as buf:
-            for rec in integrity.scan(buf, out.end):
-                if rec.opcode == integrity.OP_CHUNK:
-                    def where(n: int = number, o: int = rec.offset) -> str:
-                        return integrity.describe_chunk(path, n, o, [])
-
-                    try:
-                        chunk = integrity.chunk_at(buf, rec.offset, where)
-                        data = integrity.decode_chunk(buf, chunk, where)
-                        part = Recovered()
-                        _parse(data, part)
-                    except BagError as exc:
-                        reason = str(exc).split("): ", 1)[-1]
-                        span = _span(buf, rec.offset)
-                        out.lost.append(Lost(number, rec.offset, reason, *span))
-                    except Exception as exc:  # noqa: BLE001  (records that do not parse)
-                        out.lost.append(Lost(number, rec.offset, f"records do not parse "
-                                             f"({exc})", *_span(buf, rec.offset)))
-                    else:
-                        out.schemas.update(part.schemas)
-                        out.channels.update(part.channels)
-                        out.messages.extend(part.messages)
-                        out.chunks_kept += 1
-                        out.unverified += chunk.crc == 0
-                    number += 1
-                elif rec.opcode in (integrity.OP_SCHEMA, integrity.OP_CHANNEL,
-                                    integrity.OP_MESSAGE, integrity.OP_METADATA):
-                    try:
-                        _parse(bytes(buf[rec.offset:rec.end]), out)
-                    except Exception:  # noqa: BLE001  (ValueError, bad UTF-8 or YAML)
-                        out.lost.append(Lost(number, rec.offset, "record does not parse"))
-            if out.end.reason.startswith("truncated record (opcode 0x06"):
-                lost = _partial_messages(buf, out.end.offset, out)
-                lost.number = number
-                out.lost.append(lost)
-            elif out.end.reason not in ("footer", "end of file") and not \
-                    out.end.reason.startswith("truncated record (opcode 0x07"):
-                # (a cut message index loses nothing: its chunk is complete)
-                out.lost.append(Lost(number, out.end.offset, out.end.reason))
+            start: int | None = None
+            seen: dict[tuple[int, ...], tuple[int, int]] = {}
+            while True:
+                number = _walk(path, buf, out, number, start, seen)
+                if out.end.reason in ("footer", "end of file", "no MCAP magic at the start"):
+                    break
+                # a damaged record stopped the walk: resume at the next intact chunk, if any
+                # (a bad length field dropped every intact chunk after it, unsaid)
+                resume = integrity.next_chunk(buf, out.end.offset)
+                if resume is None:
+                    _end_of_walk(buf, out, number)
+                    break
+                out.lost.append(Lost(number, out.end.offset,
+                                     f"damaged record ({out.end.reason}): bytes "
+                                     f"{out.end.offset}..{resume} skipped, the walk resumed "
+                                     f"at the next intact chunk", *_span(buf, out.end.offset)))
+                start = resume
     if out.end.reason == "no MCAP magic at the start":
         raise BagError(f"{path}: not an MCAP file (no MCAP magic at the start): nothing is "
                        "recoverable")
     return out
+
+
+def _walk(path: Path, buf: mmap.mmap, out: Recovered, number: int, start: int | None,
+          seen: dict[tuple[int, ...], tuple[int, int]]) -> int:
+    """Walk records from ``start`` (the file's first when None) into ``out``.
+
+    Returns the next chunk number. A chunk repeated byte for byte (the same span, size, CRC
+    and length as an earlier one: a writer's or a copy's fault) is dropped as a duplicate,
+    its messages counted.
+    """
+    for rec in integrity.scan(buf, out.end, start):
+        if rec.opcode == integrity.OP_CHUNK:
+            def where(n: int = number, o: int = rec.offset) -> str:
+                return integrity.describe_chunk(path, n, o, [])
+
+            try:
+                chunk = integrity.chunk_at(buf, rec.offset, where)
+                data = integrity.decode_chunk(buf, chunk, where)
+                part = Recovered()
+                _parse(data, part)
+            except BagError as exc:
+                reason = str(exc).split("): ", 1)[-1]
+                span = _span(buf, rec.offset)
+                out.lost.append(Lost(number, rec.offset, reason, *span))
+            except Exception as exc:  # noqa: BLE001  (records that do not parse)
+                out.lost.append(Lost(number, rec.offset, f"records do not parse "
+                                     f"({exc})", *_span(buf, rec.offset)))
+            else:
+                key = (chunk.start_ns, chunk.end_ns, chunk.uncompressed_size, chunk.crc,
+                       chunk.data_len)
+                first = seen.get(key) if chunk.crc else None
+                if first is not None and bytes(buf[chunk.data_start:chunk.data_start + 64]) \
+                        == bytes(buf[first[1]:first[1] + 64]):
+                    out.lost.append(Lost(
+                        number, rec.offset, f"a duplicate of chunk {first[0]} (the same time "
+                        f"span, size and CRC): its messages are kept once",
+                        chunk.start_ns, chunk.end_ns,
+                        Counter(cid for cid, _, _ in part.messages)))
+                else:
+                    seen[key] = (number, chunk.data_start)
+                    out.schemas.update(part.schemas)
+                    out.channels.update(part.channels)
+                    out.messages.extend(part.messages)
+                    out.chunks_kept += 1
+                    out.unverified += chunk.crc == 0
+            number += 1
+        elif rec.opcode in (integrity.OP_SCHEMA, integrity.OP_CHANNEL,
+                            integrity.OP_MESSAGE, integrity.OP_METADATA):
+            try:
+                _parse(bytes(buf[rec.offset:rec.end]), out)
+            except Exception:  # noqa: BLE001  (ValueError, bad UTF-8 or YAML)
+                out.lost.append(Lost(number, rec.offset, "record does not parse"))
+    return number
+
+
+def _end_of_walk(buf: mmap.mmap, out: Recovered, number: int) -> None:
+    """What the end of an unfinished file lost (a killed writer's last record)."""
+    if out.end.reason.startswith("truncated record (opcode 0x06"):
+        lost = _partial_messages(buf, out.end.offset, out)
+        lost.number = number
+        out.lost.append(lost)
+    elif not out.end.reason.startswith("truncated record (opcode 0x07"):
+        # (a cut message index loses nothing: its chunk is complete)
+        out.lost.append(Lost(number, out.end.offset, out.end.reason))
 
 
 def _span(buf: mmap.mmap, offset: int) -> tuple[int | None, int | None]:

@@ -255,3 +255,57 @@ def test_nav_node_filter_on_a_foreign_drivers_gnss_fixes(ros_node, spawn, tmp_pa
     free_path.write_text(SCENARIO, encoding="utf-8")
     free = np.linalg.norm(_grid_reference(free_path).final.position_m[0, :2])
     assert horiz[-1] < 0.5 * free, (horiz[-1], free)
+
+
+def test_stamps_that_jump_are_refused_with_an_error_not_navigated_into_nan(ros_node, spawn,
+                                                                          tmp_path):
+    """A driver's stamps 0..2 s, then the wall clock (issue 25: NaN position while
+    /diagnostics said OK): the jump is refused on one line, /diagnostics is ERROR naming
+    it, and no state published is NaN."""
+    from diagnostic_msgs.msg import DiagnosticArray
+    from sensor_msgs.msg import Imu
+
+    from rins_sim.ros.health import ERROR
+
+    text = SCENARIO.replace("mode: rins", "mode: cins").replace("table_axes: x",
+                                                                "table_axes: none")
+    text = text.replace("epoch_s: 1000.0", "epoch_s: 0.0")
+    path = tmp_path / "jump.yaml"
+    path.write_text(text, encoding="utf-8")
+    states: list[NavState] = []
+    diag: dict[str, tuple[int, str, dict[str, str]]] = {}
+    ros_node.create_subscription(NavState, "/jump/nav/state", states.append, output_qos())
+    ros_node.create_subscription(
+        DiagnosticArray, DIAGNOSTICS_TOPIC,
+        lambda arr: diag.update({s.name: (int.from_bytes(s.level, "little") if isinstance(
+            s.level, bytes) else int(s.level), s.message, diagnostic_values(s))
+            for s in arr.status}), 100)
+    pub = ros_node.create_publisher(Imu, "/jump/imu/data", 1000)
+    nav = spawn([NAV_NODE, "--ros-args", "-r", "__ns:=/jump", "--params-file", str(path)],
+                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=child_env(),
+                cwd=REPO_ROOT)
+    try:
+        spin_until(ros_node, lambda: pub.get_subscription_count() > 0, 60.0,
+                   what="the node subscribed")
+        wall_ns = 1_797_000_000 * 10**9
+        stamps = [k * 5_000_000 for k in range(401)] + [wall_ns + k * 5_000_000
+                                                        for k in range(200)]
+        for stamp in stamps:
+            m = Imu()
+            m.header.stamp = rc.to_time(stamp)
+            m.header.frame_id = FRAME
+            m.linear_acceleration.z = -9.79
+            pub.publish(m)
+            spin_until(ros_node, lambda: True, 0.1)
+        spin_until(ros_node, lambda: diag.get("/jump/nav", (0,))[0] == ERROR
+                   and "jumped" in diag["/jump/nav"][1], 60.0,
+                   what=lambda: str(diag.get("/jump/nav")))
+        spin_until(ros_node, lambda: int(diag["/jump/nav"][2].get("rejected_time_jump", 0))
+                   == 200, 30.0, what=lambda: str(diag.get("/jump/nav")))
+    finally:
+        nav.terminate()
+        out = nav.communicate(timeout=30)[0]
+    assert "Traceback" not in out
+    assert sum("jumped by" in ln for ln in out.splitlines()) == 1, out
+    assert states and all(np.isfinite([s.latitude, s.longitude, s.height]).all()
+                          for s in states)

@@ -107,6 +107,11 @@ class NavNode(Node):
         self.final_error: NavError | None = None
         self._last_poll_ns = 0
         self._hole_note = ""
+        self._last_imu_ns: int | None = None
+        self.time_jump = ""  # the refusal of a stamp jump (stamps mode), an ERROR
+        self.nonfinite = ""  # the first non-finite solution, an ERROR
+        self.jump_limit_ns = int(max(10.0 * cfg.max_wait_s, 100.0 / cfg.imu_rate_hz, 1.0)
+                                 * rc.NS_PER_S)
 
         noise = NoiseModel.from_config(sc.imu) if peers else None
         cov = rc.imu_covariances(noise, 1.0 / cfg.imu_rate_hz) if noise else ([0.0] * 9,) * 2
@@ -196,12 +201,47 @@ class NavNode(Node):
         recv = ros_node.monotonic_ns()
         v = self.imu_codec.decode(data)
         if v is not None:
-            r = self.core.push_imu(v[0] * rc.NS_PER_S + v[1], v[2:5], v[5:8], recv)
+            stamp = v[0] * rc.NS_PER_S + v[1]
+            if self._jumped(stamp):
+                return
+            r = self.core.push_imu(stamp, v[2:5], v[5:8], recv)
         else:
             msg = self.imu_codec.deserialize(data)
             stamp, w, f = rc.imu_from_msg(msg)
+            if self._jumped(stamp):
+                return
             r = self.core.push_imu(stamp, w, f, recv, frame_id=msg.header.frame_id)
         self._after_push(r, recv)
+
+    def _jumped(self, stamp_ns: int) -> bool:
+        """Refuse an IMU stamp far past the last one (stamps mode).
+
+        A driver whose clock jumped from 0..2 s to the wall clock navigated into NaN while
+        the node said OK. Far: more than ``jump_limit_ns`` (10 x nav.max_wait_s, 100 sample
+        intervals, 1 s, whichever is longest). From then on the node refuses every IMU
+        message (counted as ``rejected_time_jump``) and reports ERROR; a new time base needs
+        a restart.
+        """
+        if self.core.grid:
+            return False
+        counts = self.rejects.counts
+        if self.time_jump:
+            counts["time_jump"] = counts.get("time_jump", 0) + 1  # said once, counted
+            return True
+        last = self._last_imu_ns
+        if last is not None and stamp_ns - last > self.jump_limit_ns:
+            self.time_jump = (f"IMU stamps jumped by {(stamp_ns - last) * 1e-9:.6g} s (from "
+                              f"{last * 1e-9:.6f} s to {stamp_ns * 1e-9:.6f} s), more than "
+                              f"{self.jump_limit_ns * 1e-9:g} s: refused from here on (a "
+                              "driver clock restarted or changed?); restart the node to "
+                              "navigate on the new time base")
+            self.get_logger().error(self.time_jump)
+            counts["time_jump"] = counts.get("time_jump", 0) + 1
+            self.diagnostics.publish()
+            return True
+        if last is None or stamp_ns > last:
+            self._last_imu_ns = stamp_ns
+        return False
 
     def _on_encoder(self, data: bytes) -> None:
         v = self.enc_codec.decode(data)
@@ -262,8 +302,24 @@ class NavNode(Node):
     def _samples(self, rows: Rows) -> list[int]:
         return (rows.key if self.core.grid else rows.samples).tolist()
 
+    def _check_finite(self, rows: Rows) -> None:
+        """The first row whose solution is not finite is an ERROR (said once)."""
+        if self.nonfinite:
+            return
+        bad = ~(np.isfinite(rows.v_n).all(axis=1) & np.isfinite(rows.lat_rad)
+                & np.isfinite(rows.lon_rad) & np.isfinite(rows.h_m)
+                & np.isfinite(rows.C_nb).all(axis=(1, 2)))
+        if bad.any():
+            i = int(np.argmax(bad))
+            self.nonfinite = (f"the navigation solution is not finite (NaN or Inf) from "
+                              f"stamp {rows.stamp_ns[i] * 1e-9:.6f} s, sample "
+                              f"{self._samples(rows)[i]}: its outputs are invalid from there")
+            self.get_logger().error(self.nonfinite)
+            self.diagnostics.publish()
+
     def _publish(self) -> None:
         for rows in self.core.take():
+            self._check_finite(rows)
             for values in rc.nav_state_values(rows.stamp_ns.tolist(), self.mode_id, rows.C_nb,
                                               rows.v_n, rows.lat_rad, rows.lon_rad, rows.h_m,
                                               self._samples(rows)):
@@ -304,7 +360,7 @@ class NavNode(Node):
         core, c = self.core, self.core.counters
         done = self.state == "done"
         gaps = self.rejects.counts["encoder_gap"]
-        fault = ""
+        fault = self.nonfinite or self.time_jump
         if self.cfg.rins and not done and self.dropout.update(core.encoder_front, gaps):
             fault = (f"RINS stopped on an encoder drop-out: readings more than "
                      f"nav.max_encoder_gap_s = {self.cfg.max_encoder_gap_s:g} s after the last "

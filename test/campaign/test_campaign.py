@@ -350,3 +350,29 @@ def test_a_campaign_without_any_imu_error_says_so_like_rins_sim(tmp_path, capsys
     assert err.count("rins campaign: warning: every IMU error is zero") == 1, err
     assert cli.main([*args[:-1], str(tmp_path / "real"), *FILES[2:]]) == 0
     assert "every IMU error is zero" not in capsys.readouterr().err
+
+
+def test_resume_computes_again_the_runs_whose_chunks_are_missing_or_unreadable(
+        reference, tmp_path, capsys):
+    """A deleted chunk read as NaN (TypeError in the pages), a garbage one raised blosc's
+    RuntimeError (issue 25): --resume names them on one line, computes those runs again,
+    and the store is the reference's, bit for bit; a store whose metadata is garbage is
+    one line, exit 2."""
+    import shutil
+
+    out = tmp_path / "damaged"
+    shutil.copytree(reference, out)
+    zs = out / store.STORE_NAME
+    (zs / "error" / "1.3.0.0").unlink()
+    (zs / "error" / "0.1.0.0").write_bytes(np.random.default_rng(0).bytes(200))
+    assert _campaign(out, "--workers", "0", "--resume") == 0
+    err = capsys.readouterr().err
+    lines = [ln for ln in err.splitlines() if "computed again" in ln]
+    assert len(lines) == 1, err
+    assert "2 runs" in lines[0] and "error/0.1.0.0 is unreadable" in lines[0]
+    assert "error/1.3.0.0 is missing" in lines[0]
+    _assert_same_store(reference, out)
+    (zs / ".zmetadata").write_bytes(b"\x81garbage")
+    assert _campaign(out, "--workers", "0", "--resume") == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "the store is damaged" in err, err

@@ -103,6 +103,64 @@ def done_runs(path: Path) -> np.ndarray:
     return np.asarray(zarr.open_group(str(path), mode="r", zarr_format=2)["done"][:]) == 1
 
 
+class DamagedStore(Exception):
+    """The store's own metadata cannot be read: it cannot be resumed."""
+
+
+def damaged_runs(path: Path) -> dict[int, str]:
+    """Runs marked done whose stored errors cannot be read back, with why.
+
+    Each chunk of a done run must exist (a deleted chunk reads as NaN, silently) and decode
+    (a garbage chunk raised blosc's RuntimeError from the statistics); a ``done`` flag that
+    does not decode counts its run as not done. ``--resume`` computes these runs again.
+
+    Raises
+    ------
+    DamagedStore
+        If the group, its metadata or its arrays cannot be opened.
+    """
+    import zarr
+
+    try:
+        g = zarr.open_group(str(path), mode="r", zarr_format=2)
+        err, done_arr = g["error"], g["done"]
+        C, R = int(err.shape[0]), int(err.shape[1])
+    except Exception as exc:  # noqa: BLE001  (JSON, KeyError, codec errors: all one answer)
+        raise DamagedStore(f"{path}: its metadata cannot be read ({type(exc).__name__}: "
+                           f"{exc})") from None
+    bad: dict[int, str] = {}
+    for r in range(R):
+        try:
+            if int(done_arr[r]) != 1:
+                continue
+        except Exception as exc:  # noqa: BLE001
+            bad[r] = f"done/{r} is unreadable ({type(exc).__name__})"
+            continue
+        for c in range(C):
+            key = f"error/{c}.{r}.0.0"
+            if not (Path(path) / key).exists():
+                bad[r] = f"{key} is missing"
+                break
+            try:
+                x = np.asarray(err[c, r])
+            except Exception as exc:  # noqa: BLE001  (blosc RuntimeError, ValueError, ...)
+                bad[r] = f"{key} is unreadable ({type(exc).__name__}: {exc})"
+                break
+            if np.isnan(x[..., :9]).all():
+                bad[r] = f"{key} holds no errors"
+                break
+    return bad
+
+
+def mark_not_done(path: Path, runs: list[int]) -> None:
+    """Clear the ``done`` flags of ``runs`` (their chunks are written again)."""
+    import zarr
+
+    done = zarr.open_group(str(path), mode="r+", zarr_format=2)["done"]
+    for r in runs:
+        done[r] = 0
+
+
 _WRITERS: dict[tuple[str, int, int], tuple[Any, Any]] = {}
 """This process's open ``error`` and ``done`` arrays by store (path, inode and change time
 of its consolidated metadata: a store made again at the same path is opened again)."""

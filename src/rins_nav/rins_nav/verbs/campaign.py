@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import shutil
+import sys
 import threading
 import time
 from pathlib import Path
@@ -139,12 +140,25 @@ def run(args: argparse.Namespace) -> int:
     if args.resume:
         if not path.exists():
             raise ConfigError(f"--resume: {path} does not exist; run without --resume first")
-        old = store.settings_of(path)
+        try:
+            old = store.settings_of(path)
+            damaged = store.damaged_runs(path)
+        except (store.DamagedStore, Exception) as exc:  # noqa: BLE001
+            raise ConfigError(f"--resume: the store is damaged: {exc}; it cannot be "
+                              f"resumed (remove {path} or choose another --out)") from None
         if old != plan.settings():
             diff = sorted(k for k in set(old) | set(plan.settings())
                           if old.get(k) != plan.settings().get(k))
             raise ConfigError(f"--resume: {path} holds another campaign (differs in "
                               f"{', '.join(diff)}); use the same options or another --out")
+        if damaged:
+            runs = sorted(damaged)
+            shown = "; ".join(f"run {r}: {damaged[r]}" for r in runs[:3])
+            more = f"; and {len(runs) - 3} more" if len(runs) > 3 else ""
+            print(f"rins campaign: --resume: {len(runs)} run{'s' if len(runs) > 1 else ''} "
+                  f"computed again, their stored errors damaged ({shown}{more})",
+                  file=sys.stderr, flush=True)
+            store.mark_not_done(path, runs)
     elif path.exists():
         raise ConfigError(f"--out {out}: already holds {store.STORE_NAME}; add --resume "
                           "to finish it or choose another directory")

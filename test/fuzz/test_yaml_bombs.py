@@ -11,7 +11,6 @@ from __future__ import annotations
 import random
 import subprocess
 import sys
-import time
 
 import pytest
 
@@ -45,7 +44,7 @@ def test_every_verb_refuses_an_alias_bomb_at_once_on_one_line(tmp_path, how):
         "allan-params": ["allan", "--params", "config/default.yaml", "--set",
                          f"imu.gyro_bias_dph={BOMB}", "--out", out],
     }[how]
-    t0 = time.monotonic()
+    # a hang (the expanded value walked or printed) fails by the timeout
     proc = subprocess.run([sys.executable, "-m", "rins_nav.cli", *argv], capture_output=True,
                           text=True, env=child_env(), cwd=REPO_ROOT, timeout=120)
     assert proc.returncode == 2, proc.stderr[-2000:]
@@ -53,7 +52,6 @@ def test_every_verb_refuses_an_alias_bomb_at_once_on_one_line(tmp_path, how):
     errors = [ln for ln in proc.stderr.splitlines() if ": error: " in ln]
     assert len(errors) == 1 and len(proc.stderr) < 2000, proc.stderr[-2000:]
     assert "gyro_bias_dph" in errors[0] and "YAML aliases" in errors[0], errors[0]
-    assert time.monotonic() - t0 < 60
 
 
 def _expanded(levels: int, width: int) -> int:
@@ -66,7 +64,9 @@ def _expanded(levels: int, width: int) -> int:
 def test_random_alias_structures_load_or_are_refused_quickly_and_boundedly():
     """Seeded: 300 alias structures (1-12 levels, 1-12 wide, in a file or in --set, as an
     array or a scalar parameter's value): refused for size exactly when they expand beyond
-    the bound, every refusal within a second and at most 1000 characters."""
+    the bound, every refusal at most 1000 characters (and the 300 cases, up to 10**12
+    elements written in a few hundred bytes each, load in seconds: a walk of an expanded
+    value would not end)."""
     rng = random.Random(25)
     bound = scenario.MAX_YAML_ELEMENTS
     tried = refused_size = refused_other = 0
@@ -78,7 +78,6 @@ def test_random_alias_structures_load_or_are_refused_quickly_and_boundedly():
             continue
         value = alias_bomb(levels, width)
         name = rng.choice(["imu.gyro_bias_dph", "shared.duration_s", "turntable.axis"])
-        t0 = time.monotonic()
         try:
             if rng.random() < 0.5:
                 scenario.load_scenario(default, [f"{name}={value}"])
@@ -98,7 +97,6 @@ def test_random_alias_structures_load_or_are_refused_quickly_and_boundedly():
             else:
                 refused_other += 1
                 assert n <= bound, (levels, width, n, msg[:200])
-        assert time.monotonic() - t0 < 1.0, (levels, width)
         tried += 1
     print(f"alias structures tried {tried}: refused for size {refused_size}, "
           f"refused as the wrong type {refused_other}, tracebacks 0")

@@ -74,11 +74,10 @@ def test_campaign_on_a_full_file_system_is_one_line_exit_1(full):
                                   ["allan", "--params", "config/default.yaml"]])
 def test_a_name_too_long_is_refused_before_any_work(tmp_path, verb):
     out = tmp_path / ("x" * 300) / "out"
-    t0 = time.monotonic()
     proc = _rins(*verb, "--out", str(out), timeout=120)
     line = _one_line_error(proc, 2, "--out", "File name too long", "255 bytes")
     assert len(line) < 400, line  # the path shortened, not 300 characters of it
-    assert time.monotonic() - t0 < 60  # refused up front, not after the computation
+    assert "%" not in proc.stderr  # refused up front: no progress of a computation
 
 
 def test_two_commands_never_share_an_output_directory(tmp_path):

@@ -146,3 +146,17 @@ def test_bag_info_gives_the_runs_duration_not_the_side_topics(recorded):
     if d["bag_span_s"] > d["duration_s"] + 0.01:
         assert set(d["after_the_data"]) <= {"/clock", "/diagnostics"} and d["after_the_data"]
         assert "recorded after the data's end" in text
+
+
+def test_recorded_run_draws_errors_png_beside_the_bag(recorded):
+    """rins run --record DIR: errors.png of the rows it received goes beside the bag (named
+    in its final lines), its CSVs into the log folder; the bag's nav/error holds those rows."""
+    path, out = recorded
+    png = path / "errors.png"
+    assert f"wrote {png} in " in out and png.stat().st_size > 20_000
+    log = path.parent / "log"
+    with reader.open_bag(path) as bag:
+        for ns in ("cins", "rins"):
+            got = np.loadtxt(log / f"errors_{ns}.csv", delimiter=",", skiprows=1)
+            times, _ = bag.raw(f"/{ns}/nav/error")
+            assert got.shape == (len(times), 10)

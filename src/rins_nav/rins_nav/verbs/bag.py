@@ -1,4 +1,4 @@
-"""``rins bag COMMAND``: the bag tools (info, recover, export, trajectory).
+"""``rins bag COMMAND``: the bag tools (info, recover, export, trajectory, import).
 
 Each command is a pair here: ``_<command>_arguments(parser)`` declares its options and
 ``_<command>(args) -> int`` calls the library (:mod:`rins_nav.bag`) and prints the result.
@@ -9,17 +9,18 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 from collections.abc import Callable
 from pathlib import Path
 
+from rins_nav.bag import import_log
 from rins_nav.bag.export import FORMATS, export
 from rins_nav.bag.info import describe, format_text
 from rins_nav.bag.reader import open_bag
 from rins_nav.bag.recover import ORIG_SUFFIX, recover
 from rins_nav.bag.trajectory import bag_trajectory
 from rins_nav.verbs import paths
+from rins_sim.errors import ConfigError
 
 INFO_HELP = "topics, types, counts, time span, stored scenario"
 """One-line help of ``rins bag info``."""
@@ -120,19 +121,6 @@ def _export(args: argparse.Namespace) -> int:
     return 0
 
 
-def _origin(text: str) -> tuple[float, float, float]:
-    try:
-        lat, lon, h = (float(x) for x in text.split(","))
-    except ValueError:
-        raise argparse.ArgumentTypeError(
-            f"{text!r}: expected LAT_DEG,LON_DEG,H_M (three numbers)") from None
-    if not (all(math.isfinite(v) for v in (lat, lon, h)) and abs(lat) <= 89.9
-            and abs(lon) <= 180.0):
-        raise argparse.ArgumentTypeError(f"{text!r}: latitude within +-89.9 deg, longitude "
-                                         "within +-180 deg, all finite")
-    return lat, lon, h
-
-
 TRAJECTORY_HELP = ("a pose topic (Odometry or PoseStamped) as a trajectory CSV for trajectory: "
                    "file")
 
@@ -144,7 +132,7 @@ def _trajectory_arguments(parser: argparse.ArgumentParser) -> None:
                         help="the pose topic (nav_msgs/Odometry or geometry_msgs/PoseStamped)")
     parser.add_argument("--out", "-o", type=Path, required=True, metavar="FILE",
                         help="the trajectory CSV to write (shared.trajectory_file)")
-    parser.add_argument("--origin", type=_origin, metavar="LAT_DEG,LON_DEG,H_M",
+    parser.add_argument("--origin", type=paths.origin_arg, metavar="LAT_DEG,LON_DEG,H_M",
                         help="origin of the poses' local ENU frame (default: the start "
                              "position of the scenario stored in the bag)")
 
@@ -155,6 +143,64 @@ def _trajectory(args: argparse.Namespace) -> int:
     print(f"rins bag trajectory: {n} samples of {args.topic} -> {path}", file=sys.stderr)
     return 0
 
+IMPORT_HELP = "an IMU's text or CSV log (time, gyro, accelerometer) as a rosbag2 bag"
+"""One-line help of ``rins bag import``."""
+
+
+def _import_arguments(parser: argparse.ArgumentParser) -> None:
+    """Options of ``rins bag import``."""
+    parser.add_argument("file", metavar="FILE", type=paths.path_arg,
+                        help="the log: one line per sample, a header line naming the columns")
+    parser.add_argument("--out", required=True, type=paths.path_arg, metavar="BAG",
+                        help="the bag directory to create")
+    parser.add_argument("--columns", metavar="T,GX,GY,GZ,AX,AY,AZ",
+                        help="the time, gyro and accelerometer columns: header names or "
+                             "1-based numbers (default: found by the header's names)")
+    parser.add_argument("--units", metavar="GYRO,ACCEL",
+                        help="rad/s|deg/s|deg/h,m/s^2|g (default rad/s,m/s^2); with --kind "
+                             "increment rad|deg,m/s (default rad,m/s)")
+    parser.add_argument("--kind", choices=("rate", "increment"), default="rate",
+                        help="rates and specific forces (default), or increments over the "
+                             "interval since the previous line")
+    parser.add_argument("--axes", default="frd", metavar="AXES",
+                        help="the logger's axes onto the sensor frame, as nav.imu_axes: frd "
+                             "(default), flu, rfu or e.g. 'y,x,-z'")
+    parser.add_argument("--time-unit", choices=tuple(import_log.TIME_UNITS), default="s",
+                        help="unit of the time column (default s)")
+    parser.add_argument("--topic", default="/imu/data", help="topic (default /imu/data)")
+    parser.add_argument("--frame-id", default="imu_link",
+                        help="header.frame_id (default imu_link; shared.sensor_frame_id)")
+
+
+def _import(args: argparse.Namespace) -> int:
+    """Run ``rins bag import``; return the exit status.
+
+    Raises
+    ------
+    BagError, ConfigError
+    """
+    paths.input_file(args.file, "FILE")
+    paths.new_dir(args.out, "--out")
+    if not args.topic.startswith("/") or " " in args.topic:
+        raise ConfigError(f"--topic {args.topic!r}: expected an absolute topic name "
+                          "(e.g. /imu/data)")
+    log = import_log.read_log(args.file, columns=args.columns, units=args.units,
+                              kind=args.kind, axes=args.axes, time_unit=args.time_unit)
+    custom = {"rins.import": (f"{args.file} ({args.kind}, units "
+                              f"{args.units or 'default'}, axes {args.axes}, columns "
+                              f"{','.join(log.columns)}) stored in the sensor frame S (FRD)")}
+    out = import_log.write_imu_bag(args.out, log, topic=args.topic, frame_id=args.frame_id,
+                                   custom=custom)
+    span = (log.t_ns[-1] - log.t_ns[0]) * 1e-9
+    rate = (log.t_ns.shape[0] - 1) / span if span > 0 else 0.0
+    print(f"rins bag import: {log.t_ns.shape[0]} samples ({span:.3f} s, {rate:.4g} Hz mean) "
+          f"from {args.file} (columns {', '.join(log.columns)}) into {out} ({args.topic}, "
+          f"frame_id {args.frame_id}, sensor frame FRD"
+          + ("; mean rates of the increments: navigate with nav.imu_output increment"
+             if args.kind == "increment" else "") + ")", file=sys.stderr)
+    return 0
+
+
 #: Command -> (one-line help, declare its options, run it). Order is ``rins bag --help``'s.
 COMMANDS: dict[str, tuple[str, Callable[[argparse.ArgumentParser], None],
                           Callable[[argparse.Namespace], int]]] = {
@@ -162,6 +208,7 @@ COMMANDS: dict[str, tuple[str, Callable[[argparse.ArgumentParser], None],
     "recover": (RECOVER_HELP, _recover_arguments, _recover),
     "export": (EXPORT_HELP, _export_arguments, _export),
     "trajectory": (TRAJECTORY_HELP, _trajectory_arguments, _trajectory),
+    "import": (IMPORT_HELP, _import_arguments, _import),
 }
 
 

@@ -49,6 +49,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="a stack whose navigation rows stop for this long [s, wall "
                              f"clock] ends the run with an error naming it (default "
                              f"{STALL_S:g})")
+    parser.add_argument("--no-plot", action="store_true",
+                        help="do not write errors.png (nor the errors_<mode>.csv it is drawn "
+                             "from)")
     parser.add_argument("--domain-id", type=int, default=None, metavar="N",
                         help=f"ROS domain of the run (0..{ros_env.DOMAIN_MAX}); default "
                              f"${DOMAIN_ENV} if set, else a free one in "
@@ -96,7 +99,8 @@ def run(args: argparse.Namespace) -> int:
             paths.output_dir(args.log_dir, "--log-dir")
         runner = Pipeline(params, overrides, scenario, stacks, rate=None if args.wall_clock
                           else rate, record=args.record, log_dir=args.log_dir,
-                          quiet=args.quiet, domain=domain, stall_s=args.stall_s)
+                          quiet=args.quiet, domain=domain, stall_s=args.stall_s,
+                          plot=not args.no_plot)
         if args.log_dir is None:
             paths.output_dir(runner.log_dir, "the log directory (--log-dir)")
         scenario_args.warn(scenario, "rins run")

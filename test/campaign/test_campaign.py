@@ -329,6 +329,7 @@ def test_sigterm_while_the_engine_starts_leaves_no_process_and_no_store(tmp_path
     (["--scheduler", "127.0.0.1:8786"], "--scheduler '127.0.0.1:8786'"),
     (["--scheduler", "tcp://127.0.0.1:1"], "--scheduler tcp://127.0.0.1:1"),
     (["--runs", "0"], "--runs"),
+    (["--runs", "1000000000"], "against at most 4,000,000 chunks"),  # refused up front
 ])
 def test_bad_input_is_refused_in_one_line(tmp_path, capsys, extra, names):
     args = ["campaign", *FILES, "--runs", "2", "--duration", "1", "--no-progress",

@@ -114,3 +114,21 @@ def test_two_commands_never_share_an_output_directory(tmp_path):
                   str(out), timeout=120)
     assert third.returncode == 0, third.stderr
     assert Path(out / "errors.csv").exists()
+
+
+def test_a_run_whose_rows_cannot_fit_is_refused_up_front_with_the_estimate():
+    """rins sim --duration 1e7 grew to gigabytes before its first row (issue 25): what the
+    machine cannot hold is refused before anything is computed, with the estimate."""
+    from rins_nav.verbs.sim import ROW_INDEX_BYTES, check_rows_fit
+    from rins_sim.errors import ConfigError
+    from rins_sim.world.scenario import load_scenario
+
+    sc = load_scenario(REPO_ROOT / "config" / "default.yaml", ["shared.duration_s=1.0e7"])
+    rows = int(1e7 * sc.nav.output_rate_hz) + 1
+    assert check_rows_fit(sc, available=2 * rows * ROW_INDEX_BYTES) == rows * ROW_INDEX_BYTES
+    with pytest.raises(ConfigError, match=r"shared\.duration_s = 1e\+07 s at nav\."
+                                          r"output_rate_hz = 10 Hz: 100,000,001 output rows"):
+        check_rows_fit(sc, available=2**30)
+    proc = _rins("sim", "--params", "config/default.yaml", "--duration", "1e7", "--set",
+                 "nav.output_rate_hz=200.0", "--out", "/nonexistent/never-made", timeout=120)
+    _one_line_error(proc, 2, "output rows would take about", "GiB available")

@@ -25,7 +25,7 @@ import numpy as np
 
 from rins_nav import interrupt
 from rins_nav.campaign import engine, store
-from rins_nav.campaign.plan import CampaignPlan, make_plan
+from rins_nav.campaign.plan import CHANNELS, CampaignPlan, make_plan
 from rins_nav.verbs import paths, scenario_args
 from rins_nav.verbs.progress import Progress
 from rins_sim.errors import ConfigError
@@ -116,6 +116,33 @@ def _compute(args: argparse.Namespace, plan: CampaignPlan, base: Scenario, path:
     return result, todo
 
 
+MAX_STORE_CHUNKS = 4_000_000
+"""Most chunks (one file each: a run of a cell) a campaign store may have: a campaign of
+10**9 runs grew to 8 GB in 25 s building its store's graph before anything ran."""
+
+
+def check_store_fits(plan: CampaignPlan, out: Path) -> None:
+    """Refuse a campaign whose store cannot be made: too many chunks or bytes for the disk.
+
+    Raises
+    ------
+    ConfigError
+        Naming ``--runs``, with the estimate.
+    """
+    cells, runs, rows = len(plan.cells), plan.runs, plan.t_rel_s.shape[0]
+    chunks = cells * runs + runs
+    size = cells * runs * rows * len(CHANNELS) * 8
+    free = shutil.disk_usage(out).free
+    most = min(MAX_STORE_CHUNKS // (cells + 1),
+               max(1, free // max(1, cells * rows * len(CHANNELS) * 8)))
+    if chunks > MAX_STORE_CHUNKS or size > free:
+        raise ConfigError(
+            f"--runs {runs}: the store would hold {chunks:,} chunks, up to "
+            f"{size / 1e9:,.1f} GB ({cells} cells x {rows} rows x {len(CHANNELS)} channels a "
+            f"run), against at most {MAX_STORE_CHUNKS:,} chunks and {free / 1e9:,.1f} GB free "
+            f"under --out {out}; at most {most:,} runs fit")
+
+
 def run(args: argparse.Namespace) -> int:
     """Run ``rins campaign``; returns 0.
 
@@ -136,6 +163,7 @@ def run(args: argparse.Namespace) -> int:
     plan = make_plan(base, args.runs, args.vary, params=tuple(args.params),
                      overrides=tuple(overrides), cins_reference=not args.no_cins)
     out = paths.output_dir(args.out, "--out")  # held: two campaigns cannot share it
+    check_store_fits(plan, out)
     path = out / store.STORE_NAME
     if args.resume:
         if not path.exists():

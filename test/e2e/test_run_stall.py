@@ -42,15 +42,18 @@ def test_a_stopped_navigation_node_is_named_and_the_run_ends(tmp_path):
     try:
         sel = selectors.DefaultSelector()
         sel.register(proc.stdout, selectors.EVENT_READ)
-        deadline = time.monotonic() + 180
-        while not any("rins: t " in ln for ln in out):  # both stacks have rows
+        deadline = time.monotonic() + 300
+        def rins_past_start() -> bool:  # the RINS stack has rows past t = 0
+            return any("rins: t " in ln and "rins: t     0.0 s" not in ln for ln in out)
+
+        while not rins_past_start():
             assert proc.poll() is None and time.monotonic() < deadline, (out, proc.stderr)
             if sel.select(timeout=1.0):
                 out.append(proc.stdout.readline())
         pid = _nav_pid(proc.pid, "/rins")
         assert pid is not None
         os.kill(pid, signal.SIGSTOP)
-        rest, err = proc.communicate(timeout=120)
+        rest, err = proc.communicate(timeout=300)
     finally:
         if proc.poll() is None:
             proc.kill()

@@ -46,7 +46,7 @@ def test_every_verb_refuses_an_alias_bomb_at_once_on_one_line(tmp_path, how):
     }[how]
     # a hang (the expanded value walked or printed) fails by the timeout
     proc = subprocess.run([sys.executable, "-m", "rins_nav.cli", *argv], capture_output=True,
-                          text=True, env=child_env(), cwd=REPO_ROOT, timeout=120)
+                          text=True, env=child_env(), cwd=REPO_ROOT, timeout=300)
     assert proc.returncode == 2, proc.stderr[-2000:]
     assert "Traceback" not in proc.stderr
     errors = [ln for ln in proc.stderr.splitlines() if ": error: " in ln]

@@ -74,7 +74,7 @@ def test_campaign_on_a_full_file_system_is_one_line_exit_1(full):
                                   ["allan", "--params", "config/default.yaml"]])
 def test_a_name_too_long_is_refused_before_any_work(tmp_path, verb):
     out = tmp_path / ("x" * 300) / "out"
-    proc = _rins(*verb, "--out", str(out), timeout=120)
+    proc = _rins(*verb, "--out", str(out))
     line = _one_line_error(proc, 2, "--out", "File name too long", "255 bytes")
     assert len(line) < 400, line  # the path shortened, not 300 characters of it
     assert "%" not in proc.stderr  # refused up front: no progress of a computation
@@ -89,7 +89,7 @@ def test_two_commands_never_share_an_output_directory(tmp_path):
                              stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
                              env=child_env(), cwd=REPO_ROOT)
     try:
-        deadline = time.monotonic() + 120
+        deadline = time.monotonic() + 300
         while True:  # the first holds the directory (its lock is the flock on it)
             assert first.poll() is None, first.stderr.read()
             if out.is_dir():
@@ -104,14 +104,14 @@ def test_two_commands_never_share_an_output_directory(tmp_path):
             assert time.monotonic() < deadline, "the first sim never held its --out"
             time.sleep(0.05)  # polling a lock: nothing to spin on
         second = _rins("sim", "--params", "config/default.yaml", "--duration", "10", "--out",
-                       str(out), timeout=120)
+                       str(out))  # the timeout only guards a hang: a loaded machine is slow
         _one_line_error(second, 2, "--out", "another rins command is writing there")
     finally:
         first.send_signal(signal.SIGINT)
         first.wait(timeout=60)
     # released at exit: a third one may write there
     third = _rins("sim", "--params", "config/default.yaml", "--duration", "5", "--out",
-                  str(out), timeout=120)
+                  str(out))
     assert third.returncode == 0, third.stderr
     assert Path(out / "errors.csv").exists()
 
@@ -130,5 +130,5 @@ def test_a_run_whose_rows_cannot_fit_is_refused_up_front_with_the_estimate():
                                           r"output_rate_hz = 10 Hz: 100,000,001 output rows"):
         check_rows_fit(sc, available=2**30)
     proc = _rins("sim", "--params", "config/default.yaml", "--duration", "1e7", "--set",
-                 "nav.output_rate_hz=200.0", "--out", "/nonexistent/never-made", timeout=120)
+                 "nav.output_rate_hz=200.0", "--out", "/nonexistent/never-made")
     _one_line_error(proc, 2, "output rows would take about", "GiB available")

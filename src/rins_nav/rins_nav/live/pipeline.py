@@ -904,6 +904,10 @@ class Pipeline:
                 return
             k = max(common)
             c, r = cins.recent[k], rins.recent[k]
+            if k == 0:
+                print(f"position error: not compared: the stacks stopped at different times "
+                      f"(CINS {tc:.1f} s, RINS {tr:.1f} s) and share only the start")
+                return
             at = (f" at t = {k * cins.dt:.1f} s, the latest time both reached (CINS stopped "
                   f"at {tc:.1f} s, RINS at {tr:.1f} s)")
         pc, pr = norm(c.position_error_ned), norm(r.position_error_ned)

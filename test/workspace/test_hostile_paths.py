@@ -132,3 +132,15 @@ def test_a_run_whose_rows_cannot_fit_is_refused_up_front_with_the_estimate():
     proc = _rins("sim", "--params", "config/default.yaml", "--duration", "1e7", "--set",
                  "nav.output_rate_hz=200.0", "--out", "/nonexistent/never-made")
     _one_line_error(proc, 2, "output rows would take about", "GiB available")
+
+
+def test_run_recording_onto_a_full_file_system_fails_on_one_line(full, tmp_path):
+    """rins run --record onto a full disk exited 0 with the normal table, the bag truncated
+    and the recorder's ENOSPC only in its log (issue 25): now the run fails, naming the
+    recorder and the reason, and nothing is left running."""
+    proc = _rins("run", "--duration", "10", "--rate", "5", "--quiet", "--record",
+                 str(full / "bag"), "--log-dir", str(tmp_path / "log"), timeout=400)
+    assert proc.returncode == 1, proc.stdout + proc.stderr
+    assert "Traceback" not in proc.stderr
+    assert "rins run: error: record exited with status 1" in proc.stderr, proc.stderr
+    assert "No space left on device [ENOSPC]" in proc.stderr, proc.stderr

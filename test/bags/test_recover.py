@@ -208,3 +208,26 @@ def test_a_chunk_duplicated_in_place_is_kept_once_and_said(clean, tmp_path):
     bag, stdout = _recovered(clean, tmp_path, doubled)
     assert f"a duplicate of chunk {k} (the same time span, size and CRC)" in stdout, stdout
     assert _messages(bag) == _messages(whole)  # no message twice, none lost
+
+
+def test_a_stack_the_scenario_names_but_nothing_kept_holds_is_said(clean, tmp_path):
+    """A recorder killed 2.5 s in kept nothing of /rins, and neither recover nor replay said
+    so (issue 25): a stack that the stored scenario names and no kept topic belongs to is a
+    'lost stack' line of the report."""
+    from collections import Counter
+
+    from rins_nav.bag import recover as rec
+    from rins_testing import REPO_ROOT
+
+    two = (REPO_ROOT / "bags" / "default" / "scenario.yaml").read_text()
+    assert rec.stacks_of_scenario(two) == ["/cins", "/rins"]
+    data, _ = _unfinished(clean)
+    path = tmp_path / "one.mcap"
+    path.write_bytes(data)
+    found = rec.scan_file(path)
+    names = {cid: "/cins" + ch[0] for cid, ch in found.channels.items()}  # as if /cins only
+    counts = Counter(names[cid] for cid, _, _ in found.messages)
+    text = rec._report(path, found, found.messages, dict(counts), Counter(), names, tmp_path,
+                       two)
+    assert "lost  stack /rins: none of its messages is in what was kept" in text, text
+    assert "lost  stack /cins" not in text

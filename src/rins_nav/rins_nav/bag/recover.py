@@ -24,6 +24,7 @@ recoverable or the bag is complete already.
 from __future__ import annotations
 
 import mmap
+import re
 import shutil
 import tempfile
 from collections import Counter
@@ -394,11 +395,21 @@ def recover(bag_dir: Path, out_dir: Path | None = None) -> tuple[Path, str]:
                 p.replace(bag_dir / p.name)
     finally:
         shutil.rmtree(tmp_root, ignore_errors=True)
-    return target, _report(mcap_path, found, keep, counts, orphans, names, target)
+    return target, _report(mcap_path, found, keep, counts, orphans, names, target,
+                           scenario)
+
+
+def stacks_of_scenario(text: str | None) -> list[str]:
+    """The stacks (``/cins``, ``/rins``) a bag's stored scenario names, in order."""
+    if not text:
+        return []
+    found = re.findall(r"^(/[A-Za-z0-9_]+)/(?:nav|imu|turntable):\s*$", text, re.M)
+    return list(dict.fromkeys(found))
 
 
 def _report(path: Path, found: Recovered, keep: list, counts: dict[str, int],
-            orphans: Counter, names: dict[int, str], target: Path) -> str:
+            orphans: Counter, names: dict[int, str], target: Path,
+            scenario: str | None = None) -> str:
     span: dict[str, tuple[int, int]] = {}
     for cid, t_ns, _ in keep:
         topic = names.get(cid)
@@ -432,6 +443,11 @@ def _report(path: Path, found: Recovered, keep: list, counts: dict[str, int],
     for cid, n in sorted(orphans.items()):
         lines.append(f"  lost  {n} messages of channel {cid} ({names.get(cid, 'unknown')}): "
                      "its definition (schema or channel) was in a lost chunk")
+    for ns in stacks_of_scenario(scenario):  # a stack recorded, none of it kept: said
+        if not any(t.startswith(ns + "/") for t in counts):
+            lines.append(f"  lost  stack {ns}: none of its messages is in what was kept (the "
+                         "scenario names it; its data were in the lost part, or the "
+                         "recorder had written none of it yet)")
     if lost_end is not None and lost_end > last_kept:
         lines.append(f"  time span lost: {(lost_end - last_kept) * 1e-9:.3f} s of log time "
                      "after the last kept message")

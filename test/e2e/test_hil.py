@@ -15,6 +15,7 @@ import subprocess
 import sys
 
 import numpy as np
+import pytest
 
 from rins_msgs.msg import NavError, NavState
 from rins_nav.core.nav_errors import nav_errors
@@ -257,11 +258,14 @@ def test_nav_node_filter_on_a_foreign_drivers_gnss_fixes(ros_node, spawn, tmp_pa
     assert horiz[-1] < 0.5 * free, (horiz[-1], free)
 
 
-def test_stamps_that_jump_are_refused_with_an_error_not_navigated_into_nan(ros_node, spawn,
-                                                                          tmp_path):
+@pytest.mark.parametrize("case", ["stamps jump", "values overflow"])
+def test_a_jump_or_a_non_finite_solution_is_an_error_not_an_ok_nan(ros_node, spawn, tmp_path,
+                                                                   case):
     """A driver's stamps 0..2 s, then the wall clock (issue 25: NaN position while
     /diagnostics said OK): the jump is refused on one line, /diagnostics is ERROR naming
-    it, and no state published is NaN."""
+    it, and no state published is NaN. Values that overflow the navigation (an accelerometer
+    reading of 1e300 m/s^2, finite, so not refused as NaN) make the solution non-finite:
+    ERROR on /diagnostics, said once."""
     from diagnostic_msgs.msg import DiagnosticArray
     from sensor_msgs.msg import Imu
 
@@ -284,28 +288,36 @@ def test_stamps_that_jump_are_refused_with_an_error_not_navigated_into_nan(ros_n
     nav = spawn([NAV_NODE, "--ros-args", "-r", "__ns:=/jump", "--params-file", str(path)],
                 stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=child_env(),
                 cwd=REPO_ROOT)
+    want = "jumped" if case == "stamps jump" else "not finite"
     try:
         spin_until(ros_node, lambda: pub.get_subscription_count() > 0, 60.0,
                    what="the node subscribed")
         wall_ns = 1_797_000_000 * 10**9
-        stamps = [k * 5_000_000 for k in range(401)] + [wall_ns + k * 5_000_000
-                                                        for k in range(200)]
-        for stamp in stamps:
+        if case == "stamps jump":
+            samples = [(k * 5_000_000, -9.79) for k in range(401)] + [
+                (wall_ns + k * 5_000_000, -9.79) for k in range(200)]
+        else:
+            samples = [(k * 5_000_000, -9.79 if k < 200 else 1e300) for k in range(401)]
+        for stamp, f_z in samples:
             m = Imu()
             m.header.stamp = rc.to_time(stamp)
             m.header.frame_id = FRAME
-            m.linear_acceleration.z = -9.79
+            m.linear_acceleration.z = f_z
             pub.publish(m)
             spin_until(ros_node, lambda: True, 0.1)
         spin_until(ros_node, lambda: diag.get("/jump/nav", (0,))[0] == ERROR
-                   and "jumped" in diag["/jump/nav"][1], 60.0,
+                   and want in diag["/jump/nav"][1], 60.0,
                    what=lambda: str(diag.get("/jump/nav")))
-        spin_until(ros_node, lambda: int(diag["/jump/nav"][2].get("rejected_time_jump", 0))
-                   == 200, 30.0, what=lambda: str(diag.get("/jump/nav")))
+        if case == "stamps jump":
+            spin_until(ros_node, lambda: int(diag["/jump/nav"][2].get("rejected_time_jump",
+                                                                      0)) == 200, 30.0,
+                       what=lambda: str(diag.get("/jump/nav")))
     finally:
         nav.terminate()
         out = nav.communicate(timeout=30)[0]
     assert "Traceback" not in out
-    assert sum("jumped by" in ln for ln in out.splitlines()) == 1, out
-    assert states and all(np.isfinite([s.latitude, s.longitude, s.height]).all()
-                          for s in states)
+    said = "jumped by" if case == "stamps jump" else "the navigation solution is not finite"
+    assert sum(said in ln for ln in out.splitlines()) == 1, out
+    if case == "stamps jump":
+        assert states and all(np.isfinite([s.latitude, s.longitude, s.height]).all()
+                              for s in states)

@@ -313,6 +313,9 @@ def _children(pid: int) -> list[int]:
 def test_plotter_helpers_end_with_it_and_report_errors(tmp_path):
     """The helper (and the second one it forks) are gone after close, whether it drew or
     not; a figure it cannot write is a PlotError naming the reason, not a hang."""
+    # children of this process from earlier tests (a suite worker runs many files) are not
+    # the plotter's
+    before = set(_children(os.getpid()))
     p = Plotter()
     assert p.forked
     helper = p._proc.pid
@@ -329,7 +332,7 @@ def test_plotter_helpers_end_with_it_and_report_errors(tmp_path):
     early = Plotter()  # closed while it still imports matplotlib: killed, not waited for
     pid = early._proc.pid
     early.close()
-    assert not Path(f"/proc/{pid}").exists() and not _children(os.getpid())
+    assert not Path(f"/proc/{pid}").exists() and set(_children(os.getpid())) <= before
 
 
 def test_inline_plotter_draws_in_this_process(tmp_path):

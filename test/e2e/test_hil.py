@@ -15,6 +15,7 @@ import subprocess
 import sys
 
 import numpy as np
+import pytest
 
 from rins_msgs.msg import NavError, NavState
 from rins_nav.core.nav_errors import nav_errors
@@ -255,3 +256,68 @@ def test_nav_node_filter_on_a_foreign_drivers_gnss_fixes(ros_node, spawn, tmp_pa
     free_path.write_text(SCENARIO, encoding="utf-8")
     free = np.linalg.norm(_grid_reference(free_path).final.position_m[0, :2])
     assert horiz[-1] < 0.5 * free, (horiz[-1], free)
+
+
+@pytest.mark.parametrize("case", ["stamps jump", "values overflow"])
+def test_a_jump_or_a_non_finite_solution_is_an_error_not_an_ok_nan(ros_node, spawn, tmp_path,
+                                                                   case):
+    """A driver's stamps 0..2 s, then the wall clock (issue 25: NaN position while
+    /diagnostics said OK): the jump is refused on one line, /diagnostics is ERROR naming
+    it, and no state published is NaN. Values that overflow the navigation (an accelerometer
+    reading of 1e300 m/s^2, finite, so not refused as NaN) make the solution non-finite:
+    ERROR on /diagnostics, said once."""
+    from diagnostic_msgs.msg import DiagnosticArray
+    from sensor_msgs.msg import Imu
+
+    from rins_sim.ros.health import ERROR
+
+    text = SCENARIO.replace("mode: rins", "mode: cins").replace("table_axes: x",
+                                                                "table_axes: none")
+    text = text.replace("epoch_s: 1000.0", "epoch_s: 0.0")
+    path = tmp_path / "jump.yaml"
+    path.write_text(text, encoding="utf-8")
+    states: list[NavState] = []
+    diag: dict[str, tuple[int, str, dict[str, str]]] = {}
+    ros_node.create_subscription(NavState, "/jump/nav/state", states.append, output_qos())
+    ros_node.create_subscription(
+        DiagnosticArray, DIAGNOSTICS_TOPIC,
+        lambda arr: diag.update({s.name: (int.from_bytes(s.level, "little") if isinstance(
+            s.level, bytes) else int(s.level), s.message, diagnostic_values(s))
+            for s in arr.status}), 100)
+    pub = ros_node.create_publisher(Imu, "/jump/imu/data", 1000)
+    nav = spawn([NAV_NODE, "--ros-args", "-r", "__ns:=/jump", "--params-file", str(path)],
+                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=child_env(),
+                cwd=REPO_ROOT)
+    want = "jumped" if case == "stamps jump" else "not finite"
+    try:
+        spin_until(ros_node, lambda: pub.get_subscription_count() > 0, 60.0,
+                   what="the node subscribed")
+        wall_ns = 1_797_000_000 * 10**9
+        if case == "stamps jump":
+            samples = [(k * 5_000_000, -9.79) for k in range(401)] + [
+                (wall_ns + k * 5_000_000, -9.79) for k in range(200)]
+        else:
+            samples = [(k * 5_000_000, -9.79 if k < 200 else 1e300) for k in range(401)]
+        for stamp, f_z in samples:
+            m = Imu()
+            m.header.stamp = rc.to_time(stamp)
+            m.header.frame_id = FRAME
+            m.linear_acceleration.z = f_z
+            pub.publish(m)
+            spin_until(ros_node, lambda: True, 0.1)
+        spin_until(ros_node, lambda: diag.get("/jump/nav", (0,))[0] == ERROR
+                   and want in diag["/jump/nav"][1], 60.0,
+                   what=lambda: str(diag.get("/jump/nav")))
+        if case == "stamps jump":
+            spin_until(ros_node, lambda: int(diag["/jump/nav"][2].get("rejected_time_jump",
+                                                                      0)) == 200, 30.0,
+                       what=lambda: str(diag.get("/jump/nav")))
+    finally:
+        nav.terminate()
+        out = nav.communicate(timeout=30)[0]
+    assert "Traceback" not in out
+    said = "jumped by" if case == "stamps jump" else "the navigation solution is not finite"
+    assert sum(said in ln for ln in out.splitlines()) == 1, out
+    if case == "stamps jump":
+        assert states and all(np.isfinite([s.latitude, s.longitude, s.height]).all()
+                              for s in states)

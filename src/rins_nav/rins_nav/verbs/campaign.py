@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import shutil
+import sys
 import time
 from pathlib import Path
 from typing import Any
@@ -23,9 +24,9 @@ import numpy as np
 
 from rins_nav import interrupt
 from rins_nav.campaign import engine, store
-from rins_nav.campaign.plan import CampaignPlan, make_plan
+from rins_nav.campaign.plan import CHANNELS, CampaignPlan, make_plan
 from rins_nav.report.plotter import import_in_background
-from rins_nav.verbs import scenario_args
+from rins_nav.verbs import paths, scenario_args
 from rins_nav.verbs.progress import Progress
 from rins_sim.errors import ConfigError
 from rins_sim.world.scenario import Scenario, load_scenario, scenario_to_yaml
@@ -99,6 +100,33 @@ def _compute(args: argparse.Namespace, plan: CampaignPlan, base: Scenario, path:
     return result, todo
 
 
+MAX_STORE_CHUNKS = 4_000_000
+"""Most chunks (one file each: a run of a cell) a campaign store may have: a campaign of
+10**9 runs grew to 8 GB in 25 s building its store's graph before anything ran."""
+
+
+def check_store_fits(plan: CampaignPlan, out: Path) -> None:
+    """Refuse a campaign whose store cannot be made: too many chunks or bytes for the disk.
+
+    Raises
+    ------
+    ConfigError
+        Naming ``--runs``, with the estimate.
+    """
+    cells, runs, rows = len(plan.cells), plan.runs, plan.t_rel_s.shape[0]
+    chunks = cells * runs + runs
+    size = cells * runs * rows * len(CHANNELS) * 8
+    free = shutil.disk_usage(out).free
+    most = min(MAX_STORE_CHUNKS // (cells + 1),
+               max(1, free // max(1, cells * rows * len(CHANNELS) * 8)))
+    if chunks > MAX_STORE_CHUNKS or size > free:
+        raise ConfigError(
+            f"--runs {runs}: the store would hold {chunks:,} chunks, up to "
+            f"{size / 1e9:,.1f} GB ({cells} cells x {rows} rows x {len(CHANNELS)} channels a "
+            f"run), against at most {MAX_STORE_CHUNKS:,} chunks and {free / 1e9:,.1f} GB free "
+            f"under --out {out}; at most {most:,} runs fit")
+
+
 def run(args: argparse.Namespace) -> int:
     """Run ``rins campaign``; returns 0.
 
@@ -115,21 +143,34 @@ def run(args: argparse.Namespace) -> int:
     if args.scheduler is not None:
         engine.check_scheduler(args.scheduler)
     base = load_scenario(args.params, overrides)
+    scenario_args.warn(base, "rins campaign")  # every run alike when no error is set
     plan = make_plan(base, args.runs, args.vary, params=tuple(args.params),
                      overrides=tuple(overrides), cins_reference=not args.no_cins)
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise ConfigError(f"--out {out}: exists and is not a directory")
+    out = paths.output_dir(args.out, "--out")  # held: two campaigns cannot share it
+    check_store_fits(plan, out)
     path = out / store.STORE_NAME
     if args.resume:
         if not path.exists():
             raise ConfigError(f"--resume: {path} does not exist; run without --resume first")
-        old = store.settings_of(path)
+        try:
+            old = store.settings_of(path)
+            damaged = store.damaged_runs(path)
+        except (store.DamagedStore, Exception) as exc:  # noqa: BLE001
+            raise ConfigError(f"--resume: the store is damaged: {exc}; it cannot be "
+                              f"resumed (remove {path} or choose another --out)") from None
         if old != plan.settings():
             diff = sorted(k for k in set(old) | set(plan.settings())
                           if old.get(k) != plan.settings().get(k))
             raise ConfigError(f"--resume: {path} holds another campaign (differs in "
                               f"{', '.join(diff)}); use the same options or another --out")
+        if damaged:
+            runs = sorted(damaged)
+            shown = "; ".join(f"run {r}: {damaged[r]}" for r in runs[:3])
+            more = f"; and {len(runs) - 3} more" if len(runs) > 3 else ""
+            print(f"rins campaign: --resume: {len(runs)} run{'s' if len(runs) > 1 else ''} "
+                  f"computed again, their stored errors damaged ({shown}{more})",
+                  file=sys.stderr, flush=True)
+            store.mark_not_done(path, runs)
     elif path.exists():
         raise ConfigError(f"--out {out}: already holds {store.STORE_NAME}; add --resume "
                           "to finish it or choose another directory")

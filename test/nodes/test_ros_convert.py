@@ -11,6 +11,7 @@ from sensor_msgs.msg import Imu
 
 from rins_msgs.msg import EncoderReading, NavState
 from rins_sim.ros import convert as rc
+from rins_sim.ros import std_convert as sc
 from rins_sim.world import frames
 from rins_sim.world.grid import SampleGrid
 from rins_sim.world.imu_model import NoiseModel
@@ -93,6 +94,31 @@ def test_codecs_read_rclpy_serializations_bit_for_bit():
     msg.child_frame_id = "imu_link"
     msg.axes[1].axis.y = 1.0
     assert enc.decode(serialize_message(msg)) is None
+
+
+@pytest.mark.parametrize("make", [
+    lambda: rc.imu_codec("imu_link", [0.0] * 9, [0.0] * 9),
+    lambda: rc.encoder_codec("base_link", "imu_link", np.array([[0.0, 0.0, 1.0]]), 1e-6),
+    rc.nav_state_codec,
+    lambda: sc.odometry_codec("odom", "base_link"),
+    lambda: sc.navsatfix_codec("gnss"),
+    lambda: sc.joint_state_codec(["outer", "inner"]),
+], ids=["imu", "encoder", "nav_state", "odometry", "navsatfix", "joint_state"])
+def test_codecs_write_zero_padding(make):
+    """Every byte of an encoded message outside its data is zero, whatever rclpy left there."""
+    from rins_sim.wire import cdr
+
+    codec = make()
+    data = codec.encode([1 if c in "iIQB" else 0.25 for c in codec.codes])
+    msg = deserialize_message(data, codec.msg_type)
+    msgtype, defs = cdr.fielddefs_of_message(msg)
+    layout = cdr.layout_of(defs, msgtype, data)
+    carried = np.zeros(len(data), dtype=bool)
+    for a, b in layout.spans:
+        carried[a:b] = True
+    assert (~carried).any()  # the layout has padding to check
+    padding = np.frombuffer(data, dtype=np.uint8)[~carried]
+    assert not padding.any(), padding
 
 
 def test_nav_state_values_round_trip():

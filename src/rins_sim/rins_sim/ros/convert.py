@@ -362,6 +362,7 @@ class FixedCdr:
 
         self.msg_type = type(template)
         self.paths = [p for p, _ in fields]
+        self.codes = [c for _, c in fields]
         for path, _ in fields:  # the template carries zeros in the varying fields
             obj, attr = _get_path(template, path)
             name, _, idx = attr.partition("[")
@@ -370,9 +371,16 @@ class FixedCdr:
                 seq[i] = type(seq[i])(0)
             else:
                 setattr(obj, attr, type(getattr(obj, attr))(0))
-        self.template = serialize_message(template)
+        serialized = serialize_message(template)
         msgtype, defs = cdr.fielddefs_of_message(template)
-        layout = cdr.layout_of(defs, msgtype, self.template)
+        layout = cdr.layout_of(defs, msgtype, serialized)
+        # rclpy's serializer leaves the alignment padding as it found the buffer: zero it, so
+        # that every message written from the template has defined bytes (a bag of the same
+        # values is the same bytes, and no stale memory leaves the process).
+        clean = bytearray(len(serialized))
+        for a, b in layout.spans:
+            clean[a:b] = serialized[a:b]
+        self.template = bytes(clean)
         size = layout.size
         offsets = []
         for path, code in fields:

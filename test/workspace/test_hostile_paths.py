@@ -116,22 +116,52 @@ def test_two_commands_never_share_an_output_directory(tmp_path):
     assert Path(out / "errors.csv").exists()
 
 
-def test_a_run_whose_rows_cannot_fit_is_refused_up_front_with_the_estimate():
-    """rins sim --duration 1e7 grew to gigabytes before its first row (issue 25): what the
-    machine cannot hold is refused before anything is computed, with the estimate."""
-    from rins_nav.verbs.sim import ROW_INDEX_BYTES, check_rows_fit
-    from rins_sim.errors import ConfigError
-    from rins_sim.world.scenario import load_scenario
+def _first_row_peak_mib(duration: str, out: Path) -> float:
+    """Start ``rins sim`` at a 10 kHz IMU; its peak resident set at its first row [MiB].
 
-    sc = load_scenario(REPO_ROOT / "config" / "default.yaml", ["shared.duration_s=1.0e7"])
-    rows = int(1e7 * sc.nav.output_rate_hz) + 1
-    assert check_rows_fit(sc, available=2 * rows * ROW_INDEX_BYTES) == rows * ROW_INDEX_BYTES
-    with pytest.raises(ConfigError, match=r"shared\.duration_s = 1e\+07 s at nav\."
-                                          r"output_rate_hz = 10 Hz: 100,000,001 output rows"):
-        check_rows_fit(sc, available=2**30)
-    proc = _rins("sim", "--params", "config/default.yaml", "--duration", "1e7", "--set",
-                 "nav.output_rate_hz=200.0", "--out", "/nonexistent/never-made")
-    _one_line_error(proc, 2, "output rows would take about", "GiB available")
+    Then SIGINT: it must end with status 130 (the interrupted run's files kept). The
+    deadlines only guard against a hang (a loaded machine is slow); nothing is timed.
+    """
+    from rins_testing.pipeline import wait_until
+
+    proc = subprocess.Popen([*RINS, "sim", "--params", "config/default.yaml", "--duration",
+                             duration, "--set", "imu.rate_hz=10000.0", "--no-plot",
+                             "--no-progress", "--out", str(out)],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                            env=child_env(), cwd=REPO_ROOT)
+
+    def has_row() -> bool:
+        assert proc.poll() is None, proc.stderr.read()
+        path = out / "errors.csv"
+        return path.exists() and path.read_bytes()[:1 << 16].count(b"\n") >= 2
+
+    try:
+        wait_until(has_row, 300, f"the first row of a {duration} s run")
+        status = Path(f"/proc/{proc.pid}/status").read_text()
+        peak_kib = int(next(ln for ln in status.splitlines()
+                            if ln.startswith("VmHWM:")).split()[1])
+        proc.send_signal(signal.SIGINT)
+        assert proc.wait(timeout=120) == 130, proc.stderr.read()
+        assert "Traceback" not in proc.stderr.read()
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+        proc.stderr.close()
+    return peak_kib / 1024.0
+
+
+def test_the_longest_run_streams_its_rows_and_stops_on_sigint(tmp_path):
+    """rins sim --duration 1e7 (the longest allowed) built the output-row indices of the
+    whole run before its first row: gigabytes, and at imu.rate_hz=10000 SIGINT went unheard
+    inside np.unique of them (issue 25). The rows are now found block by block: the first
+    row of a 1e7 s run comes with the memory of a 10 s run, and SIGINT ends it.
+
+    The bound is not a figure (both peaks were 234 MiB, benchmarks/bench_first_row.py): the
+    old code held 100,000,001 row indices (800 MB each copy) before that first row."""
+    short = _first_row_peak_mib("10", tmp_path / "short")
+    longest = _first_row_peak_mib("1e7", tmp_path / "longest")
+    assert longest < short + 200.0, (short, longest)
 
 
 def test_run_recording_onto_a_full_file_system_fails_on_one_line(full, tmp_path):

@@ -52,6 +52,7 @@ from rins_nav.core.stream import (
     StreamNavigator,
     check_scenario,
     nav_earth_model,
+    output_rows,
 )
 from rins_nav.core.stream import output_indices as stream_output_indices
 from rins_sim.errors import ConfigError
@@ -531,14 +532,15 @@ class Prefetch:
 
     def __init__(self, source: SampleSource, n: int, chunk: int) -> None:
         self._source = source
-        self._sizes = [min(chunk, n - s) for s in range(0, n, chunk)]
+        self._n, self._chunk, self._asked = n, chunk, 0  # no list of every chunk's size
         self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="rins-samples")
         self._next: Future[Any] | None = None
         self._submit()
 
     def _submit(self) -> None:
-        self._next = (self._pool.submit(self._source.next, self._sizes.pop(0))
-                      if self._sizes else None)
+        m = min(self._chunk, self._n - self._asked)
+        self._asked += max(m, 0)
+        self._next = self._pool.submit(self._source.next, m) if m > 0 else None
 
     def next(self, m: int) -> Any:
         """The next chunk (``m`` must be the size :func:`navigate` asks for)."""
@@ -665,7 +667,7 @@ def _navigate(scenario: Scenario, world: World, n: int, source: SampleSource,
     dt = 1.0 / cfg.imu_rate_hz
     core = StreamNavigator(cfg, truth_at=truth_at, table_memo=table_memo)
     olp = OpenLoop(world) if open_loop else None
-    k_out = output_indices(sc)
+    step = sc.imu.rate_hz / sc.nav.output_rate_hz  # rows by block: no list of the run's rows
     timing = {"generation": 0.0, "navigation": 0.0, "open_loop": 0.0}
     for key, value in (timing_s or {}).items():
         timing[key] = timing.get(key, 0.0) + value
@@ -677,8 +679,7 @@ def _navigate(scenario: Scenario, world: World, n: int, source: SampleSource,
 
     def rows_done(block: Rows, ol: FloatArray | None) -> None:
         nonlocal n_rows
-        at = np.minimum(np.searchsorted(k_out, block.key), k_out.shape[0] - 1)
-        is_out = k_out[at] == block.key
+        is_out = output_rows(block.key, n, step)
         err = block.errors
         assert err is not None
         out = err.at(is_out)
@@ -756,7 +757,7 @@ def _navigate(scenario: Scenario, world: World, n: int, source: SampleSource,
         every = Rows.concatenate(kept)
         err = every.errors
         assert err is not None
-        is_out = np.isin(every.key, k_out)
+        is_out = output_rows(every.key, n, step)
         k, t_s, errors = every.key[is_out], every.t_s[is_out], err.at(is_out)
         if every.filter_est is not None and every.filter_cov is not None:
             f_est, f_cov = every.filter_est[is_out], every.filter_cov[is_out]

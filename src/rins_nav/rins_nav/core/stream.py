@@ -348,10 +348,36 @@ def nav_earth_model(scenario: Scenario) -> EarthModel:
 
 
 def output_indices(n: int, rate_hz: float, output_rate_hz: float) -> Int64Array:
-    """Sample indices of the output rows of ``n`` samples: ``round(j rate / output_rate)``."""
+    """Sample indices of the output rows of ``n`` samples: ``round(j rate / output_rate)``.
+
+    An array of the whole run; a navigation tests its blocks with :func:`output_rows`.
+    """
     step = rate_hz / output_rate_hz
     j = np.arange(int(math.floor(n / step + 1e-9)) + 1)
     return np.unique(np.rint(j * step).astype(np.int64).clip(0, n))
+
+
+def output_rows(k: Int64Array, n: int, step: float, last: bool = False) -> NDArray[np.bool_]:
+    """Which of the sample indices ``k`` (shape (m,), ascending) are output rows.
+
+    The rows of :func:`output_indices` (``step = rate_hz / output_rate_hz``), with the last
+    sample ``n`` too when ``last``. Computed from the indices of the block alone, so the row
+    list of a run of any length is never held (issue 25: a 1e7 s run built gigabytes of
+    indices before its first row).
+    """
+    k = np.asarray(k, dtype=np.int64)
+    if k.shape[0] == 0:
+        return np.zeros(0, dtype=bool)
+    j_max = int(math.floor(n / step + 1e-9))
+    j = np.arange(max(math.floor(k[0] / step) - 1, 0),
+                  min(math.ceil(k[-1] / step) + 1, j_max) + 1)
+    rows = np.minimum(np.rint(j * step), n).astype(np.int64)
+    if last and n >= k[0]:
+        rows = np.append(rows, n)
+    if rows.shape[0] == 0:
+        return np.zeros(k.shape[0], dtype=bool)
+    at = np.minimum(np.searchsorted(rows, k), rows.shape[0] - 1)
+    return rows[at] == k
 
 
 def check_scenario(scenario: Scenario) -> None:
@@ -1201,17 +1227,10 @@ class StreamNavigator:
     def _is_row(self, k: Int64Array) -> NDArray[np.bool_]:
         """Grid: which samples ``k`` (ascending) are rows (output indices and the last).
 
-        Computed from the index (``k = rint(j step)`` for an integer ``j``), so a run of any
-        length costs no memory for its row list.
+        Computed from the index (:func:`output_rows`), so a run of any length costs no
+        memory for its row list.
         """
-        n = int(self.cfg.n_imu or 0)
-        j = np.arange(max(math.floor(k[0] / self._step) - 1, 0),
-                      min(math.ceil(k[-1] / self._step) + 1, self._j_max) + 1)
-        rows = np.minimum(np.rint(j * self._step), n).astype(np.int64)
-        if n >= k[0]:
-            rows = np.append(rows, n)
-        at = np.minimum(np.searchsorted(rows, k), rows.shape[0] - 1)
-        return rows[at] == k
+        return output_rows(k, int(self.cfg.n_imu or 0), self._step, last=True)
 
     def _is_row_index(self, k: int) -> bool:
         """:meth:`_is_row` of one sample index (the same arithmetic in Python floats)."""

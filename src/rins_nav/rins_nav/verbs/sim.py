@@ -151,35 +151,6 @@ def run(args: argparse.Namespace) -> int:
             plotter.close()
 
 
-ROW_INDEX_BYTES = 64
-"""Memory a run takes per output row before its first one, for the row indices of the
-whole run (measured peak 32 B of one computation, up to four held at once): a run of 1e7 s
-at 10 Hz rows held gigabytes before writing anything (issue 25)."""
-
-
-def check_rows_fit(scenario: Scenario, available: int | None = None) -> int:
-    """Refuse a run whose output-row indices would not fit in memory; the estimate [bytes].
-
-    Raises
-    ------
-    ConfigError
-        Naming the duration and output rate, with the estimate and what is available.
-    """
-    from rins_nav.report.make import MEMORY_FRACTION, available_memory_bytes
-
-    rows = int(scenario.world.duration_s * scenario.nav.output_rate_hz) + 1
-    need = rows * ROW_INDEX_BYTES
-    have = available_memory_bytes() if available is None else available
-    if have is not None and need > MEMORY_FRACTION * have:
-        raise ConfigError(
-            f"shared.duration_s = {scenario.world.duration_s:g} s at nav.output_rate_hz = "
-            f"{scenario.nav.output_rate_hz:g} Hz: {rows:,} output rows would take about "
-            f"{need / 2**30:.1f} GiB before the first one, more than "
-            f"{MEMORY_FRACTION:.0%} of the {have / 2**30:.1f} GiB available; shorten the run "
-            "or lower nav.output_rate_hz")
-    return need
-
-
 def _run(args: argparse.Namespace, plotter: Plotter | None, t_start: float) -> int:
     from rins_nav.core.offline import check_offline, closed_form_rows
 
@@ -187,7 +158,6 @@ def _run(args: argparse.Namespace, plotter: Plotter | None, t_start: float) -> i
     overrides = [item for item, _ in labelled]
     scenario = load_scenario(args.params, labelled)
     check_offline(scenario)  # before any file or warning (run_offline checks it again)
-    check_rows_fit(scenario)
     cins = cins_counterpart(scenario) if args.compare_cins else None
     out = paths.output_dir(args.out, "--out")
     scenario_args.warn(scenario, "rins sim")
